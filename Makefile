@@ -1,0 +1,94 @@
+# fgacc: the user's face. `make help` lists the targets.
+SHELL       := /bin/bash
+BUILD       ?= build
+JOBS        ?= 2
+RESULTS     := $(BUILD)/results
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
+RTL_SRCS    := rtl/fga_pkg.sv $(sort $(wildcard rtl/*/*.sv))
+# Top-level modules: every module that lint and the Yosys smoke check stand-alone.
+TOPS        := $(sort $(basename $(notdir $(wildcard rtl/fp/fga_fp_add.sv rtl/fp/fga_fp_mul.sv \
+                 rtl/fp/fga_fp_div.sv rtl/fp/fga_fp_sqrt.sv))))
+PY          ?= python3
+DATASET     ?= walking
+TEST        ?=
+
+.PHONY: help deps configure build test test-long lint yosys-smoke sim waves synth bench demo \
+        report model plots clean
+
+help: ## this list
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 14
+
+$(BUILD)/.deps-ok: scripts/install-deps.sh
+	bash scripts/install-deps.sh
+
+deps: $(BUILD)/.deps-ok ## install missing Debian and Python packages
+
+$(BUILD)/CMakeCache.txt: | $(BUILD)/.deps-ok
+	cmake -S . -B $(BUILD) $(CMAKE_FLAGS)
+
+configure: $(BUILD)/CMakeCache.txt
+
+build: configure ## build the model, the Verilated benches and the netlists
+	cmake --build $(BUILD) -j$(JOBS)
+
+lint: deps ## Verilator -Wall lint of every top module in rtl/
+	@for top in $(TOPS); do \
+	  echo "lint $$top"; \
+	  verilator --lint-only -Wall -Irtl -Irtl/fp $(RTL_SRCS) --top-module $$top || exit 1; \
+	done
+
+yosys-smoke: deps ## Yosys elaboration check (hierarchy, proc, check -assert) of every top
+	@mkdir -p $(BUILD)/yosys
+	@for top in $(TOPS); do \
+	  echo "yosys smoke $$top"; \
+	  yosys -q -l $(BUILD)/yosys/$$top.smoke.log -p "read_verilog -sv $(RTL_SRCS); \
+	    hierarchy -check -top $$top; proc; check -assert" >/dev/null || \
+	    { tail -20 $(BUILD)/yosys/$$top.smoke.log; exit 1; }; \
+	done
+
+test: lint yosys-smoke build ## everything CI runs: lint, Yosys smoke, all tests
+	@rm -rf $(RESULTS)/fp_verify
+	cd $(BUILD) && ctest -j$(JOBS) --output-on-failure
+	$(PY) scripts/results.py merge-fp $(RESULTS)
+
+test-long: build ## the FP unit benches with 100x more vectors
+	@rm -rf $(RESULTS)/fp_verify
+	cd $(BUILD) && FGA_SCALE=100 ctest -j$(JOBS) -L fp --output-on-failure
+	$(PY) scripts/results.py merge-fp $(RESULTS)
+
+sim: build ## the RTL regression (list in sim/regress.list)
+	@rm -rf $(RESULTS)/fp_verify
+	cd $(BUILD) && ctest -j$(JOBS) --output-on-failure -R "$$(paste -sd'|' ../sim/regress.list)"
+	$(PY) scripts/results.py merge-fp $(RESULTS)
+
+waves: build ## FST of one test: make waves TEST=FpMul.DirectedSpecialPairs
+	@test -n "$(TEST)" || { echo "usage: make waves TEST=Suite.Name (see ctest -N in $(BUILD))"; exit 2; }
+	cd $(BUILD) && FGA_TRACE_DIR=$(abspath $(BUILD))/waves ctest -R "^$(TEST)$$" --output-on-failure
+	@ls $(BUILD)/waves/$(TEST).fst && echo "open with: gtkwave $(BUILD)/waves/$(TEST).fst sim/fp_unit.gtkw"
+
+synth: deps ## Yosys synth_xilinx of each unit: build/results/synth.json, docs/results.md
+	bash synth/synth.sh $(RESULTS)
+	$(PY) scripts/results.py report $(RESULTS) docs/results.md
+
+bench: build ## benchmarks: FP unit throughput and simulation speed
+	cd $(BUILD) && ctest -L fp -R "FullThroughput|RandomMix" --output-on-failure
+	$(PY) scripts/results.py merge-fp $(RESULTS)
+
+demo: build ## the main job (for now: the FP32 units on streams of operand pairs)
+	@echo "fgacc demo: the chain solver is not built yet; this streams operand pairs"
+	@echo "through the four FP32 units (Verilated RTL) and checks every result against"
+	@echo "the host CPU."
+	@rm -rf $(RESULTS)/fp_verify
+	@for unit in add mul div sqrt; do \
+	  exe=$(BUILD)/bin/tb_fga_fp_$$unit; test -x $$exe || continue; \
+	  echo "== fga_fp_$$unit"; \
+	  $$exe --gtest_filter='*RandomMix*:*FullThroughput*' --gtest_brief=1 | grep -v '^\[' || exit 1; \
+	done
+	$(PY) scripts/results.py merge-fp $(RESULTS)
+	$(PY) scripts/results.py summary-fp $(RESULTS)
+
+report: ## regenerate docs/results.md from build/results/*.json
+	$(PY) scripts/results.py report $(RESULTS) docs/results.md
+
+clean: ## remove build/
+	rm -rf $(BUILD)
