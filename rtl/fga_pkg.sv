@@ -33,7 +33,7 @@ package fga_pkg;
   // Rounding decided, not yet applied: what the first half of rounding hands the second.
   typedef struct packed {
     logic       sign;
-    logic       overflow;   // exponent out of range before rounding
+    logic       overflow;   // out of range before rounding, or carried there by it
     logic [7:0] exp_field;  // 0 for a subnormal result
     logic [22:0] frac;      // kept fraction bits (hidden bit dropped)
     logic       round_up;   // add one ulp

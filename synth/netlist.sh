@@ -17,7 +17,7 @@ shift
 srcs="$*"
 case "$kind" in
   proc) flow="proc; check -assert; opt_clean; flatten; opt_clean" ;;
-  xc7)  flow="proc; check -assert; chformal -remove; synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl" ;;
+  xc7)  flow="proc; check -assert; chformal -remove; synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut" ;;
   *) echo "netlist.sh: unknown kind '$kind' (proc or xc7)" >&2; exit 2 ;;
 esac
 mkdir -p "$(dirname "$out")"

@@ -5,7 +5,7 @@
 //   cut 1: after rounding (the unit's output register)
 //   cut 2: after the rounding decision, before the 31-bit increment
 //   cut 3: after input normalization (the DSP48E1 input registers)
-// Subnormal inputs are normalized before the multiplier, so the product's leading
+// A subnormal input is normalized before the multiplier, so the product's leading
 // one is at bit 47 or 46 and only a one-bit normalization follows.
 module fga_fp_mul #(
   parameter int unsigned Depth    = 4,
@@ -39,35 +39,41 @@ module fga_fp_mul #(
   } cls_e;
 
   // ---------------------------------------------------------------------------
-  // Stage A: classify and normalize the operands
+  // Stage A: classify, and count the leading zeros of the operand that may be subnormal
   // ---------------------------------------------------------------------------
+  // When both operands are subnormal the product is below 2^-252: it rounds to a
+  // signed zero with underflow and inexact, whatever its bits, so only one operand
+  // ever needs normalizing: x is the subnormal one (if any), y the other.
   logic        a_zero, b_zero, a_inf, b_inf, a_nan, b_nan, a_snan, b_snan;
-  logic [23:0] a_man, b_man, a_norm, b_norm;
-  logic [4:0]  a_lz, b_lz;
-  logic signed [9:0] a_exp, b_exp;
-
-  // A zero significand is classified from the encoding, so empty_o is not needed.
-  /* verilator lint_off PINCONNECTEMPTY */
-  fga_lzc #(.Width(24)) u_lzc_a (.in_i(a_man), .cnt_o(a_lz), .empty_o());
-  fga_lzc #(.Width(24)) u_lzc_b (.in_i(b_man), .cnt_o(b_lz), .empty_o());
-  /* verilator lint_on PINCONNECTEMPTY */
+  logic        a_sub, b_sub;
+  logic [23:0] x_man;
+  logic [4:0]  x_lz;
 
   typedef struct packed {
     logic                sign;
     cls_e                cls;
     logic                invalid;
-    logic signed [9:0]   exp;   // biased exponent of a_norm*b_norm/2^46
-    logic [23:0]         a_norm;
-    logic [23:0]         b_norm;
+    logic                both_sub;
+    logic [7:0]          x_exp;   // effective biased exponents (1 for subnormals)
+    logic [7:0]          y_exp;
+    logic [4:0]          x_lz;
+    logic [23:0]         x_man;   // shifted by x_lz in stage B, in front of the DSPs
+    logic [23:0]         y_man;
     logic [TagWidth-1:0] tag;
   } stage_a_t;
 
   stage_a_t sa_d, sa_q;
   logic     sa_valid;
 
+  assign a_sub = (a_i[30:23] == 8'd0) && (a_i[22:0] != 23'd0);
+  assign b_sub = (b_i[30:23] == 8'd0) && (b_i[22:0] != 23'd0);
   // The significand with its hidden bit (zero for subnormals).
-  assign a_man = {|a_i[30:23], a_i[22:0]};
-  assign b_man = {|b_i[30:23], b_i[22:0]};
+  assign x_man = b_sub ? {1'b0, b_i[22:0]} : {|a_i[30:23], a_i[22:0]};
+
+  // A zero significand is classified from the encoding, so empty_o is not needed.
+  /* verilator lint_off PINCONNECTEMPTY */
+  fga_lzc #(.Width(24)) u_lzc (.in_i(x_man), .cnt_o(x_lz), .empty_o());
+  /* verilator lint_on PINCONNECTEMPTY */
 
   always_comb begin
     a_zero = (a_i[30:0] == 31'd0);
@@ -79,22 +85,25 @@ module fga_fp_mul #(
     a_snan = a_nan && !a_i[22];
     b_snan = b_nan && !b_i[22];
 
-    // A subnormal's exponent is 1 - (leading zeros of its 24-bit significand).
-    a_norm = a_man << a_lz;
-    b_norm = b_man << b_lz;
-    a_exp  = (a_i[30:23] == 8'd0) ? 10'sd1 - $signed({5'd0, a_lz}) : $signed({2'd0, a_i[30:23]});
-    b_exp  = (b_i[30:23] == 8'd0) ? 10'sd1 - $signed({5'd0, b_lz}) : $signed({2'd0, b_i[30:23]});
-
     sa_d.sign    = a_i[31] ^ b_i[31];
     sa_d.invalid = a_snan || b_snan || (a_inf && b_zero) || (a_zero && b_inf);
     if (a_nan || b_nan || (a_inf && b_zero) || (a_zero && b_inf)) sa_d.cls = ClsNan;
     else if (a_inf || b_inf)                                       sa_d.cls = ClsInf;
     else if (a_zero || b_zero)                                     sa_d.cls = ClsZero;
     else                                                           sa_d.cls = ClsFinite;
-    sa_d.exp    = a_exp + b_exp - 10'sd127;
-    sa_d.a_norm = a_norm;
-    sa_d.b_norm = b_norm;
-    sa_d.tag    = tag_i;
+    sa_d.both_sub = a_sub && b_sub;
+    sa_d.x_lz     = x_lz;
+    sa_d.x_man    = x_man;
+    if (b_sub) begin
+      sa_d.x_exp = 8'd1;
+      sa_d.y_exp = a_sub ? 8'd1 : a_i[30:23];
+      sa_d.y_man = {|a_i[30:23], a_i[22:0]};
+    end else begin
+      sa_d.x_exp = a_sub ? 8'd1 : a_i[30:23];
+      sa_d.y_exp = b_i[30:23];
+      sa_d.y_man = {1'b1, b_i[22:0]};
+    end
+    sa_d.tag = tag_i;
   end
 
   fga_pipe_stage #(.Width($bits(sa_d)), .Present(fga_pkg::cut_present(Depth, 3))) u_cut3 (
@@ -103,29 +112,41 @@ module fga_fp_mul #(
   );
 
   // ---------------------------------------------------------------------------
-  // Stage B: the 24x24 product (two DSP48E1 slices)
+  // Stage B: normalize, the 24x24 product (two DSP48E1 slices), the result exponent
   // ---------------------------------------------------------------------------
   typedef struct packed {
     logic                sign;
     cls_e                cls;
     logic                invalid;
-    logic signed [9:0]   exp;
+    logic signed [9:0]   exp;    // biased exponent of product/2^46
+    logic signed [9:0]   exp1;   // exp + 1, for a product in [2, 4)
     logic [47:0]         product;
     logic [TagWidth-1:0] tag;
   } stage_b_t;
 
-  stage_b_t sb_d, sb_q;
-  logic     sb_valid;
+  stage_b_t    sb_d, sb_q;
+  logic        sb_valid;
+  logic [23:0] x_norm;  // leading one at bit 23
+
+  assign x_norm = sa_q.x_man << sa_q.x_lz;
 
   always_comb begin
     sb_d.sign    = sa_q.sign;
     sb_d.cls     = sa_q.cls;
     sb_d.invalid = sa_q.invalid;
-    sb_d.exp     = sa_q.exp;
     // Operands widened by hand: the product of two struct fields is not context-sized
     // by Verilator 5.006 when the target is a struct field.
-    sb_d.product = {24'd0, sa_q.a_norm} * {24'd0, sa_q.b_norm};
-    sb_d.tag     = sa_q.tag;
+    sb_d.product = {24'd0, x_norm} * {24'd0, sa_q.y_man};
+    sb_d.exp     = $signed({2'd0, sa_q.x_exp}) + $signed({2'd0, sa_q.y_exp})
+                 - $signed({5'd0, sa_q.x_lz}) - 10'sd127;
+    sb_d.exp1    = $signed({2'd0, sa_q.x_exp}) + $signed({2'd0, sa_q.y_exp})
+                 - $signed({5'd0, sa_q.x_lz}) - 10'sd126;
+    if (sa_q.both_sub) begin
+      // Far below the smallest subnormal: rounding gives zero, underflow, inexact.
+      sb_d.exp  = -10'sd200;
+      sb_d.exp1 = -10'sd200;
+    end
+    sb_d.tag = sa_q.tag;
   end
 
   fga_pipe_stage #(.Width($bits(sb_d)), .Present(fga_pkg::cut_present(Depth, 0))) u_cut0 (
@@ -152,9 +173,10 @@ module fga_fp_mul #(
   fga_pkg::round_prep_t prep;
 
   always_comb begin
-    // Both significands are in [1, 2): the product is in [1, 4).
+    // Both significands are in [1, 2): the product is in [1, 4) (unless both operands
+    // were subnormal, where the exponent alone decides).
     if (sb_q.product[47]) begin
-      round_exp    = sb_q.exp + 10'sd1;
+      round_exp    = sb_q.exp1;
       round_man    = sb_q.product[47:21];
       round_sticky = |sb_q.product[20:0];
     end else begin

@@ -1,26 +1,32 @@
-// fga_fp_round_pack: second half of binary32 rounding: add the ulp, pack, overflow.
+// fga_fp_round_pack: second half of binary32 rounding: add the ulp, pack, flags.
 // The fraction increment carries into the exponent field, which turns the largest
 // subnormal into the smallest normal and 1.11..1 * 2^e into 2^(e+1) for free.
+// The increment is written as prefix ANDs (bit i flips when every bit below is one)
+// rather than `+`, so that it maps to a LUT tree instead of an 8-deep CARRY4 chain;
+// overflow comes decided from fga_fp_round_prep.
 module fga_fp_round_pack (
   input  fga_pkg::round_prep_t prep_i,
   output logic [31:0]          result_o,
   output fga_pkg::fp_status_t  status_o
 );
 
+  logic [30:0] unrounded;
   logic [30:0] magnitude;
-  logic        overflow;
 
   always_comb begin
-    magnitude = {prep_i.exp_field, prep_i.frac} + {30'd0, prep_i.round_up};
-    overflow  = prep_i.overflow || (magnitude[30:23] == 8'hFF);
+    unrounded = {prep_i.exp_field, prep_i.frac};
+    for (int unsigned i = 0; i < 31; i++) begin
+      magnitude[i] = unrounded[i] ^ (prep_i.round_up & ((unrounded & ((31'd1 << i) - 31'd1))
+                                                        == ((31'd1 << i) - 31'd1)));
+    end
 
     result_o = {prep_i.sign, magnitude};
-    if (overflow) result_o = {prep_i.sign, 8'hFF, 23'd0};  // nearest even: to infinity
+    if (prep_i.overflow) result_o = {prep_i.sign, 8'hFF, 23'd0};  // nearest even: infinity
 
     status_o    = '0;
-    status_o.of = overflow;
-    status_o.uf = prep_i.tiny & prep_i.inexact & !overflow;
-    status_o.nx = prep_i.inexact | overflow;
+    status_o.of = prep_i.overflow;
+    status_o.uf = prep_i.tiny & prep_i.inexact & !prep_i.overflow;
+    status_o.nx = prep_i.inexact | prep_i.overflow;
   end
 
 endmodule

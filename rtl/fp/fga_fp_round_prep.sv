@@ -33,7 +33,8 @@ module fga_fp_round_prep (
   logic        subnormal;
   logic [4:0]  shamt;
   logic [MW-1:0] shifted;
-  logic [MW-1:0] lost_mask;
+  logic [MW-1:0] mant_rev;
+  logic [4:0]  trailing;  // trailing zeros of mant_i (31 when it is zero)
   logic        lost;
   logic        sticky_in;
   logic        guard, rest, lsb;
@@ -41,6 +42,16 @@ module fga_fp_round_prep (
   logic        unused_hidden;  // the kept hidden bit is implied by exp_field
 
   assign unused_hidden = shifted[MW-1];
+
+  // Bits shifted out are non-zero exactly when the shift exceeds the trailing zeros:
+  // a trailing-zero count is cheaper than masking and OR-ing 27 bits.
+  always_comb begin
+    for (int unsigned i = 0; i < MW; i++) mant_rev[i] = mant_i[MW-1-i];
+  end
+
+  /* verilator lint_off PINCONNECTEMPTY */
+  fga_lzc #(.Width(MW)) u_tzc (.in_i(mant_rev), .cnt_o(trailing), .empty_o());
+  /* verilator lint_on PINCONNECTEMPTY */
 
   always_comb begin
     sticky_in = sticky_i;
@@ -61,14 +72,8 @@ module fga_fp_round_prep (
       if (mutant == fga_pkg::MUT_SUBNORM_EXP && shamt != 5'd28) shamt = shamt - 5'd1;
 `endif
     end
-    if (shamt >= 5'd27) begin
-      shifted   = '0;
-      lost_mask = '1;
-    end else begin
-      shifted   = mant_i >> shamt;
-      lost_mask = ~({MW{1'b1}} << shamt);
-    end
-    lost = |(mant_i & lost_mask);
+    shifted = (shamt >= 5'd27) ? '0 : (mant_i >> shamt);
+    lost    = (shamt > trailing);  // a zero mant_i has trailing = 31 > every shamt
 
     // ---------------------------------------------------------------------------
     // Round to nearest, ties to even
@@ -78,6 +83,8 @@ module fga_fp_round_prep (
     rest  = |shifted[1:0] | lost | sticky_in;
 
     prep_o.sign      = sign_i;
+    // Overflow is known before the increment: 254 with an all-ones fraction that rounds
+    // up carries to 255. The pack stage then needs no compare after its carry.
     prep_o.overflow  = (exp_i >= 10'sd255);
     prep_o.exp_field = subnormal ? 8'd0 : exp_i[7:0];
     prep_o.frac      = shifted[25:3];
@@ -86,6 +93,7 @@ module fga_fp_round_prep (
 `ifdef FGA_MUTANTS
     if (mutant == fga_pkg::MUT_ROUND_HALF_AWAY) prep_o.round_up = guard;
 `endif
+    if (exp_i == 10'sd254 && (&shifted[25:3]) && prep_o.round_up) prep_o.overflow = 1'b1;
 
     // Tiny after rounding: exp 0 escapes only when the 24-bit rounding carries to
     // 2^-126 (all 24 kept bits one and the guard bit set; lsb is one then).

@@ -4,10 +4,16 @@
 // when in_i is all zeros, and cnt_o is then all ones. Purely combinational: the FP
 // units place their own pipeline cuts.
 //
-// Written as a priority scan with a found flag: Yosys 0.23's proc builds wrong logic
-// (a count stuck at zero) for a heap-indexed tree written with variable part-select
-// writes (node[n*W +: W] = ...) in loops, with only a warning; the synthesized LUT
-// network of this scan is a balanced tree all the same (ABC maps for depth).
+// A balanced binary tree over P = 2^CntWidth leaves (in_i padded with zeros below its
+// LSB). Node k of level l has children 2k+1 (upper) and 2k (lower) in level l+1; its
+// count is {0, upper count} when the upper child holds a one, else {1, lower count}
+// (the upper child's width is a power of two).
+//
+// Each level is its own vector, every node a continuous assignment with constant
+// indices. Yosys 0.23 builds wrong logic, with only a warning, for a heap-indexed tree
+// written as variable part-select writes in an always_comb loop; Verilator 5.006
+// mis-evaluates a tree whose levels share one vector; and a priority scan maps to a
+// 12-level LUT/MUXF chain for 24 bits.
 module fga_lzc #(
   parameter int unsigned Width    = 32,
   // Derived; leave at its default.
@@ -18,23 +24,37 @@ module fga_lzc #(
   output logic                empty_o
 );
 
-  if (Width < 1 || CntWidth != ((Width > 1) ? $clog2(Width) : 1)) begin : g_param_error
-    $error("%m: Width = %0d needs CntWidth = $clog2(Width); do not override CntWidth",
-           Width);
+  localparam int unsigned P = 2 ** CntWidth;  // leaves
+
+  if (Width < 2 || CntWidth != $clog2(Width)) begin : g_param_error
+    $error("%m: Width = %0d must be at least 2, and CntWidth is derived", Width);
   end
 
-  logic found;
+  logic [P-1:0] padded;
+  assign padded = {in_i, {(P-Width){1'b0}}};
 
-  always_comb begin
-    cnt_o = '1;
-    found = 1'b0;
-    for (int i = Width - 1; i >= 0; i--) begin
-      if (!found && in_i[i]) begin
-        cnt_o = CntWidth'(Width - 1 - i);
-        found = 1'b1;
+  // Level l has 2^l nodes with counts of CntWidth - l bits; level CntWidth - 1 is
+  // built from pairs of input bits, the levels above from the level below.
+  for (genvar l = 0; l < CntWidth; l++) begin : g_lvl
+    localparam int unsigned W = CntWidth - l;
+    logic [2**l-1:0]     v;
+    logic [(2**l)*W-1:0] c;
+
+    for (genvar k = 0; k < 2 ** l; k++) begin : g_node
+      if (l == CntWidth - 1) begin : g_pair
+        assign v[k] = padded[2*k+1] | padded[2*k];
+        assign c[k] = !padded[2*k+1];
+      end else begin : g_join
+        logic upper_v;
+        assign upper_v = g_lvl[l+1].v[2*k+1];
+        assign v[k] = upper_v | g_lvl[l+1].v[2*k];
+        assign c[k*W +: W] = upper_v ? {1'b0, g_lvl[l+1].c[(2*k+1)*(W-1) +: W-1]}
+                                     : {1'b1, g_lvl[l+1].c[(2*k)*(W-1) +: W-1]};
       end
     end
-    empty_o = !found;
   end
+
+  assign cnt_o   = g_lvl[0].c;
+  assign empty_o = !g_lvl[0].v[0];
 
 endmodule

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# make synth: Yosys synth_xilinx (xc7) of each FP unit at its default configuration.
+# Writes RESULTS/synth/<module>.{log,stat.json} and RESULTS/synth.json.
+#   synth/synth.sh RESULTS_DIR
+# Logic levels: cells (LUT, MUXF7/8, CARRY4) on the longest path between flip-flops
+# or ports, from `ltp -noff` after deleting flip-flops and DSP/RAM blocks (ltp does
+# not treat FDRE as a flip-flop, so registers must go first).
+set -euo pipefail
+results=${1:-build/results}
+here=$(cd "$(dirname "$0")/.." && pwd)
+out="$results/synth"
+mkdir -p "$out"
+common="rtl/fga_pkg.sv rtl/fp/fga_pipe_stage.sv rtl/fp/fga_lzc.sv rtl/fp/fga_fp_round_prep.sv \
+rtl/fp/fga_fp_round_pack.sv"
+rows=()
+cd "$here"
+for unit in ${UNITS:-fga_fp_add fga_fp_mul fga_fp_div fga_fp_sqrt}; do
+  [ -f "rtl/fp/$unit.sv" ] || continue
+  op=${unit#fga_fp_}
+  srcs="$common $(shopt -s nullglob; echo rtl/fp/fga_${op}_*.sv) rtl/fp/$unit.sv"
+  log="$out/$unit.log"
+  echo "synth $unit"
+  yosys -l "$log" -p "read_verilog -sv $srcs; hierarchy -check -top $unit; proc; \
+    check -assert; chformal -remove; \
+    synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut; \
+    tee -q -o $out/$unit.stat.json stat -json; \
+    delete t:FD* t:DSP48E1 t:RAMB18E1 t:RAMB36E1; ltp -noff" >/dev/null || {
+      echo "synth.sh: yosys failed on $unit, see $log" >&2; exit 1; }
+  depth=$(sed -n -E 's/^\s*parameter int unsigned Depth\s*=\s*([0-9]+).*/\1/p' "rtl/fp/$unit.sv" \
+          | head -1)
+  levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
+  rows+=("$unit|Depth=$depth (default)|$out/$unit.stat.json|$levels")
+done
+python3 - "$results/synth.json" "${rows[@]}" <<'PY'
+import json, sys
+out, rows = sys.argv[1], sys.argv[2:]
+mods = []
+for r in rows:
+    name, config, stat, levels = r.split("|")
+    cells = json.load(open(stat))["design"]["num_cells_by_type"]
+    count = lambda *names: sum(v for k, v in cells.items() if any(k.startswith(n) for n in names))
+    mods.append({"name": name, "config": config,
+                 "lut": count("LUT1", "LUT2", "LUT3", "LUT4", "LUT5", "LUT6"),
+                 "ff": count("FD"), "dsp": count("DSP48"),
+                 "bram": count("RAMB36") + 0.5 * count("RAMB18"),
+                 "carry4": count("CARRY4"), "muxf7_f8": count("MUXF7", "MUXF8"),
+                 "logic_levels": int(levels) if levels else None})
+json.dump({"tool": "Yosys 0.23 synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut",
+           "modules": mods}, open(out, "w"), indent=1)
+for m in mods:
+    print("%-12s %-20s LUT %5d  FF %5d  DSP %2d  CARRY4 %3d  levels %s" % (
+        m["name"], m["config"], m["lut"], m["ff"], m["dsp"], m["carry4"], m["logic_levels"]))
+print("wrote", out)
+PY
