@@ -72,7 +72,8 @@ function(fga_fp_unit_bench unit source)
       SOURCES ${netlist_srcs}
       VERILATOR_ARGS ${FGA_VERILATOR_ARGS} ${extra_args})
   endforeach()
-  gtest_discover_tests(${exe} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "fp" TIMEOUT 900)
+  gtest_discover_tests(${exe} DISCOVERY_MODE PRE_TEST
+    PROPERTIES LABELS "fp" TIMEOUT 900 FIXTURES_SETUP fp_samples)
 endfunction()
 
 foreach(unit fga_fp_add fga_fp_mul fga_fp_div fga_fp_sqrt)
@@ -80,3 +81,11 @@ foreach(unit fga_fp_add fga_fp_mul fga_fp_div fga_fp_sqrt)
     fga_fp_unit_bench(${unit} fp/tb_${unit}.cpp)
   endif()
 endforeach()
+
+# Second oracle: SoftFloat (softfloatpy) on a sample of every unit's RTL results.
+# python3 from PATH at test time: the pip packages live in that interpreter.
+add_test(NAME FpSoftfloatSecondOracle
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/softfloat_check.py
+          ${CMAKE_BINARY_DIR}/results/fp_samples)
+set_tests_properties(FpSoftfloatSecondOracle PROPERTIES LABELS "fp" SKIP_RETURN_CODE 77
+  FIXTURES_REQUIRED fp_samples)

@@ -9,6 +9,7 @@
 #include <verilated.h>
 #include <verilated_fst_c.h>
 
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -35,6 +36,14 @@ struct FpRunConfig {
   double stall_prob = 0.2;       // en_i low
   bool stop_on_mismatch = true;  // false for mutant runs: count them all
   std::string trace_file;        // empty: no waveform
+  std::size_t sample_every = 0;  // keep every Nth result for the second oracle (0: none)
+};
+
+// One compared result kept for the second oracle (scripts/softfloat_check.py).
+struct FpSample {
+  FpOp op;
+  std::uint32_t a, b, bits;
+  std::uint8_t flags;
 };
 
 struct FpRunStats {
@@ -48,6 +57,8 @@ struct FpRunStats {
   std::uint64_t events[kEvCount] = {};
   bool watchdog_fired = false;
   std::string first_mismatch;
+  double wall_s = 0.0;
+  std::vector<FpSample> samples;  // every sample_every-th result
 };
 
 struct FpExpected {
@@ -137,6 +148,7 @@ FpRunStats runFpUnit(const FpRunConfig& cfg, const std::vector<FpVector>& vector
   const std::uint64_t kWatchdogCycles = 2000;
   std::uint64_t last_progress = 0;
 
+  const auto t0 = std::chrono::steady_clock::now();
   sim.reset();
   Model& m = sim.top();
   std::size_t next = 0;
@@ -168,6 +180,9 @@ FpRunStats runFpUnit(const FpRunConfig& cfg, const std::vector<FpVector>& vector
           static_cast<unsigned>(stats.cycles - e.accept_cycle - (stats.stall_cycles - e.stalls_at_accept));
       if (latency > stats.max_latency) stats.max_latency = latency;
       countEvents(e, stats);
+      if (cfg.sample_every && stats.compared % cfg.sample_every == 0) {
+        stats.samples.push_back({e.op, e.v.a, e.v.b, bits, flags});
+      }
       if (!resultMatches(e.host, bits, flags) || tag != e.tag) {
         stats.mismatches++;
         if (stats.first_mismatch.empty()) stats.first_mismatch = describeMismatch(e, bits, flags, tag);
@@ -197,6 +212,7 @@ FpRunStats runFpUnit(const FpRunConfig& cfg, const std::vector<FpVector>& vector
       break;
     }
   }
+  stats.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return stats;
 }
 

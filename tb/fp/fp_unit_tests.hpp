@@ -115,6 +115,7 @@ void fpRandom(const FpUnitInfo& unit, const std::string& netlist, std::size_t n,
   cfg.op = unit.op;
   cfg.seed = tbOptions().seed;
   cfg.trace_file = traceFileForCurrentTest();
+  cfg.sample_every = netlist == "rtl" ? 50 : 0;
   const std::vector<FpVector> v = unitVectors(unit, n, cfg.seed, true);
   const FpRunStats s = runFpUnit<Model, Ports>(cfg, v, subtractMix(unit, v.size(), cfg.seed));
   printStats(unit, netlist.c_str(), s);
@@ -124,12 +125,25 @@ void fpRandom(const FpUnitInfo& unit, const std::string& netlist, std::size_t n,
   EXPECT_GT(s.idle_cycles, 0u);
   std::ostringstream f;
   f << "\"vectors\":" << s.compared << ",\"mismatches\":" << s.mismatches
-    << ",\"stall_cycles\":" << s.stall_cycles << ",\"coverage\":{";
+    << ",\"cycles\":" << s.cycles << ",\"wall_s\":" << s.wall_s
+    << ",\"stall_cycles\":" << s.stall_cycles << ",\"idle_cycles\":" << s.idle_cycles
+    << ",\"coverage\":{";
   for (int ev = 0; ev < kEvCount; ++ev) {
     f << (ev ? "," : "") << "\"" << eventName(ev) << "\":" << s.events[ev];
   }
   f << "}";
   writeFragment(unit, netlist, "random", f.str());
+  if (!s.samples.empty()) {
+    std::ostringstream t;
+    t << "# op a b result flags (hex), results of " << unit.module << " for the second oracle\n";
+    for (const FpSample& x : s.samples) {
+      char line[64];
+      std::snprintf(line, sizeof line, "%s %08x %08x %08x %02x\n", opName(x.op), x.a, x.b, x.bits,
+                    x.flags);
+      t << line;
+    }
+    writeResult("fp_samples/" + std::string(unit.module) + ".txt", t.str());
+  }
 }
 
 template <class Model, class Ports>
