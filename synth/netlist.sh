@@ -23,7 +23,7 @@ esac
 mkdir -p "$(dirname "$out")"
 log="${out%.v}.log"
 if ! yosys -q -l "$log" -p "read_verilog -sv $srcs; ${params[*]} \
-    hierarchy -check -top $top; $flow; rename $top ${top}_$kind; write_verilog -noattr $out" \
+    hierarchy -check -top $top; $flow; rename -top ${top}_$kind; write_verilog -noattr $out" \
     >/dev/null; then
   echo "netlist.sh: yosys failed for $top ($kind), see $log" >&2
   tail -20 "$log" >&2

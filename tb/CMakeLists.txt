@@ -34,6 +34,11 @@ function(fga_fp_unit_bench unit source)
   set(FGA_RTL_FP_SRCS ${FGA_RTL_FP_COMMON} ${unit_helpers} ${FGA_RTL_DIR}/fp/${unit}.sv)
   add_executable(${exe} ${source})
   target_link_libraries(${exe} PRIVATE fga_fp_oracle)
+  # The default Depth as the RTL declares it: the bench checks that the latency is that.
+  file(STRINGS ${FGA_RTL_DIR}/fp/${unit}.sv depth_line
+       REGEX "parameter int unsigned Depth +=")
+  string(REGEX REPLACE ".*Depth += *([0-9]+).*" "\\1" depth "${depth_line}")
+  target_compile_definitions(${exe} PRIVATE FGA_UNIT_DEPTH=${depth})
   verilate(${exe} PREFIX V${unit} TOP_MODULE ${unit} TRACE_FST
     SOURCES ${FGA_RTL_FP_SRCS}
     INCLUDE_DIRS ${FGA_RTL_DIR} ${FGA_RTL_DIR}/fp

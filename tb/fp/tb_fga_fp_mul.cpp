@@ -14,7 +14,7 @@ struct MulPorts {
   }
 };
 
-const fga::tb::FpUnitInfo kMul{"fga_fp_mul", fga::tb::FpOp::kMul, 4, {1, 2, 3, 4}};
+const fga::tb::FpUnitInfo kMul{"fga_fp_mul", fga::tb::FpOp::kMul, FGA_UNIT_DEPTH, {1, 2, 3, 4}};
 
 }  // namespace
 
