@@ -58,6 +58,7 @@ struct FpRunStats {
   bool watchdog_fired = false;
   std::string first_mismatch;
   double wall_s = 0.0;
+  std::uint64_t last_accept_cycle = 0;
   std::vector<FpSample> samples;  // every sample_every-th result
 };
 
@@ -202,6 +203,7 @@ FpRunStats runFpUnit(const FpRunConfig& cfg, const std::vector<FpVector>& vector
       expected.push_back({v, op, hostCompute(op, v.a, v.b), static_cast<std::uint8_t>(next),
                           stats.cycles, stats.stall_cycles});
       stats.sent++;
+      stats.last_accept_cycle = stats.cycles;
       next++;
       last_progress = stats.cycles;
     }

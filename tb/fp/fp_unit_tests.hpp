@@ -158,11 +158,11 @@ void fpThroughput(const FpUnitInfo& unit, const std::string& netlist) {
   const FpRunStats s = runFpUnit<Model, Ports>(cfg, v, subtractMix(unit, n, cfg.seed));
   expectClean(s, n);
   EXPECT_EQ(s.max_latency, unit.depth) << "latency must equal Depth";
-  // II = 1: n results in n + latency cycles (the run loop counts one more for the last).
-  EXPECT_LE(s.cycles, n + unit.depth + 1) << "initiation interval above 1";
+  // Cycles per accepted vector with the input valid every cycle and no stall.
+  const double ii = static_cast<double>(s.last_accept_cycle + 1) / static_cast<double>(n);
+  EXPECT_EQ(ii, 1.0) << "initiation interval above 1";
   std::ostringstream f;
-  f << "\"latency\":" << s.max_latency << ",\"ii\":"
-    << static_cast<double>(s.cycles - s.max_latency - 1) / static_cast<double>(n);
+  f << "\"latency\":" << s.max_latency << ",\"ii\":" << ii;
   writeFragment(unit, netlist, "throughput", f.str());
 }
 
@@ -193,6 +193,9 @@ void fpMutants(const FpUnitInfo& unit) {
 
 // One line per unit: the test suite for its RTL model and its two netlist models.
 #define FGA_FP_UNIT_TESTS(Suite, Info, Ports, Rtl, Proc, Xc7)                                  \
+  TEST(Suite, HostMxcsrIsDefault) {                                                           \
+    EXPECT_TRUE(fga::tb::mxcsrIsDefault()) << "MXCSR must be 0x1F80: nearest, FTZ/DAZ off";   \
+  }                                                                                           \
   TEST(Suite, DirectedSpecialPairs) { fga::tb::fpDirected<Rtl, Ports>(Info); }                \
   TEST(Suite, RandomMixWithStalls) {                                                          \
     fga::tb::fpRandom<Rtl, Ports>(Info, "rtl", fga::tb::scaled(1000000), 100);                \
