@@ -21,3 +21,4 @@ enable_testing()
 
 add_subdirectory(model)
 add_subdirectory(tb)
+add_subdirectory(bench)

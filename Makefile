@@ -70,9 +70,24 @@ synth: deps ## Yosys synth_xilinx of each unit: build/results/synth.json, docs/r
 	bash synth/synth.sh $(RESULTS)
 	$(PY) scripts/results.py report $(RESULTS) docs/results.md
 
-bench: build ## benchmarks: FP unit throughput and simulation speed
+bench: build ## benchmarks: FP unit throughput, the model per profile, the GTSAM baseline
 	cd $(BUILD) && ctest -L fp -R "FullThroughput|RandomMix" --output-on-failure
 	$(PY) scripts/results.py merge-fp $(RESULTS)
+	@for d in walking park kitti-gps; do \
+	  $(BUILD)/bin/fga-model --dataset $$d --out $(RESULTS) || exit 1; \
+	  $(PY) bench/gtsam_baseline.py --model $(BUILD)/bin/fga-model --dataset $$d \
+	    --keyframes 30 --out $(RESULTS); rc=$$?; \
+	  [ $$rc = 0 ] || [ $$rc = 77 ] || exit $$rc; \
+	done
+
+model: configure ## build the golden model's CLI build/bin/fga-model
+	cmake --build $(BUILD) -j$(JOBS) --target fga-model
+
+plots: model ## trajectory and per-keyframe error plots (PNG in build/results)
+	@for d in walking park kitti-gps; do \
+	  test -f $(RESULTS)/model_$$d.json || $(BUILD)/bin/fga-model --dataset $$d --out $(RESULTS); \
+	done
+	$(PY) scripts/plot_model.py --results $(RESULTS)
 
 demo: build ## the main job (for now: the FP32 units on streams of operand pairs)
 	@echo "fgacc demo: the chain solver is not built yet; this streams operand pairs"
