@@ -92,6 +92,36 @@ def report(results, doc):
                             "logic levels"],
                            [[m["name"], m["config"], m["lut"], m["ff"], m["dsp"], m["bram"],
                              m["carry4"], m["logic_levels"]] for m in mods]), ""]
+    models = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(results, "model_*.json")))]
+    if models:
+        parts += ["## Golden model, LM fixed-lag smoother (`make bench`, or "
+                  "`build/bin/fga-model --dataset D`)", "",
+                  md_table(["dataset", "keyframes", "window", "solver", "precision",
+                            "RPE RMSE [m]", "RPE max [m]", "ATE RMSE [m]", "iterations",
+                            "linear solve [us]", "chain vs dense", "FP32 vs FP64"],
+                           [[m["dataset"], m["keyframes"], m.get("window"), m["solver"],
+                             m["precision"], "%.4f" % m["rpe_rmse_m"], "%.4f" % m["rpe_max_m"],
+                             "%.4f" % m["ate_rmse_m"], m["iterations"],
+                             "%.0f" % m["linear_solve_us_mean"],
+                             "%.1e" % m["chain_vs_dense_max_abs"],
+                             "%.1e" % m.get("fp32_vs_fp64_max_abs", float("nan"))]
+                            for m in models]), ""]
+    gts = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(results, "gtsam_*.json")))]
+    if gts:
+        parts += ["## GTSAM peer check (`make bench`: `bench/gtsam_baseline.py`)", "",
+                  "Same graph, same machine, one run; GTSAM times include the Python "
+                  "wrapper.", "",
+                  md_table(["dataset", "keyframes", "gtsam", "linearization agreement",
+                            "solution diff [m]", "linearize [us]", "Cholesky [us]",
+                            "QR [us]", "LM [ms]", "iSAM2 update [us]",
+                            "model serial solve [us]"],
+                           [[g["dataset"], g["keyframes"], g["gtsam_version"],
+                             "%.1e" % g["lin_agreement_max_rel"],
+                             "%.1e" % g["solution_max_pos_diff_m"], "%.0f" % g["linearize_us"],
+                             "%.0f" % g["chol_solve_us"], "%.0f" % g["qr_solve_us"],
+                             "%.2f" % g["lm_ms"], "%.0f" % g["isam2_update_us"],
+                             "%.0f" % g.get("model_serial_solve_us", float("nan"))]
+                            for g in gts]), ""]
     extra = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results_context.md")
     if os.path.exists(extra):
         parts += [open(extra).read().rstrip(), ""]
