@@ -8,7 +8,16 @@ set(FGA_RTL_DIR ${PROJECT_SOURCE_DIR}/rtl)
 set(FGA_RTL_FP_COMMON ${FGA_RTL_DIR}/fga_pkg.sv ${FGA_RTL_DIR}/fp/fga_pipe_stage.sv
     ${FGA_RTL_DIR}/fp/fga_lzc.sv ${FGA_RTL_DIR}/fp/fga_fp_round_prep.sv
     ${FGA_RTL_DIR}/fp/fga_fp_round_pack.sv)
-set(FGA_CELLS_SIM /usr/share/yosys/xilinx/cells_sim.v)
+# Yosys's cell library for the xc7 netlists, less its CARRY4, which Verilator 5.006
+# mis-evaluates (tb/netlist/fga_carry4_sim.v says why); filtered into the build tree.
+set(FGA_CELLS_SIM_SYSTEM /usr/share/yosys/xilinx/cells_sim.v)
+set(FGA_CELLS_SIM ${CMAKE_CURRENT_BINARY_DIR}/netlist/cells_sim_no_carry4.v)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/netlist)
+execute_process(COMMAND sed "/^module CARRY4(/,/^endmodule/d" ${FGA_CELLS_SIM_SYSTEM}
+                OUTPUT_FILE ${FGA_CELLS_SIM} RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "could not filter ${FGA_CELLS_SIM_SYSTEM}")
+endif()
 set(FGA_VERILATOR_ARGS --assert --x-assign unique --x-initial unique -O3
     -Wno-fatal -Wno-lint -Wno-style)
 set(FGA_BENCH_TAG_WIDTH 8)
@@ -68,7 +77,7 @@ function(fga_fp_unit_bench unit source)
     set(netlist_srcs ${netlist})
     set(extra_args)
     if(kind STREQUAL "xc7")
-      list(APPEND netlist_srcs ${FGA_CELLS_SIM})
+      list(APPEND netlist_srcs ${FGA_CELLS_SIM} ${CMAKE_CURRENT_SOURCE_DIR}/netlist/fga_carry4_sim.v)
       # cells_sim.v is Yosys's library, not ours: its warnings are not ours to fix.
       list(APPEND extra_args -Wno-MULTIDRIVEN -Wno-COMBDLY
            -Wno-INITIALDLY --bbox-unsup)
