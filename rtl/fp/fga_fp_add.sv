@@ -1,9 +1,9 @@
 // fga_fp_add: IEEE-754 binary32 addition and subtraction (a + b, or a - b with sub_i),
 // round to nearest even, fully pipelined (initiation interval 1, latency Depth cycles).
 //
-// Datapath: decode -> swap by exponent and align the smaller operand (sticky for what
-// falls off) -> add or subtract -> count leading zeros and normalize -> round (shared
-// fga_fp_round_prep / fga_fp_round_pack) -> special values muxed over the result.
+// Datapath: decode and order the operands by magnitude -> align the smaller one (sticky
+// for what falls off) -> add or subtract -> count leading zeros and normalize -> round
+// (shared fga_fp_round_prep / fga_fp_round_pack) -> special values muxed over the result.
 //
 // Scale: an operand is m * 2^(e-150) with m = {hidden, frac} and e = max(exp field, 1),
 // so a subnormal operand is an unnormalized one at exponent 1.
@@ -36,7 +36,7 @@ module fga_fp_add #(
   // Priority of each cut (cut k holds a register when k < Depth), in datapath order:
   // decode | align | add | normalize | round decision | round apply | output.
   localparam int unsigned NUM_CUTS   = 6;
-  localparam int unsigned CUT_DEC    = 5;  // after operand decode and exponent difference
+  localparam int unsigned CUT_DEC    = 5;  // after decode and the operand swap
   localparam int unsigned CUT_ALIGN  = 3;  // after the alignment shift
   localparam int unsigned CUT_SUM    = 1;  // after the adder: keeps the carry chain and the
                                            // normalize shift in different stages
@@ -44,8 +44,10 @@ module fga_fp_add #(
   localparam int unsigned CUT_PREP   = 2;  // after the rounding decision (before the +1 ulp)
   localparam int unsigned CUT_OUT    = 0;  // result register: outputs leave flip-flops
 
+  // No %m: Verilator 5.006 rejects it at elaboration and drops the message; it names the
+  // instance itself. Yosys 0.23 prints the text without substituting the numbers.
   if (Depth < 1 || Depth > NUM_CUTS) begin : g_depth_error
-    $error("%m: Depth = %0d is outside the supported range 1 .. %0d", Depth, NUM_CUTS);
+    $error("fga_fp_add: Depth = %0d is outside the supported range 1 .. %0d", Depth, NUM_CUTS);
   end
 
 `ifdef FGA_MUTANTS
@@ -126,7 +128,7 @@ module fga_fp_add #(
   logic [TagWidth-1:0] dec_tag, aln_tag, sum_tag, nrm_tag, rnd_tag;
 
   // ---------------------------------------------------------------------------
-  // Decode: classify, significands, exponent differences
+  // Decode: classify, significands, order by magnitude
   // ---------------------------------------------------------------------------
   logic [7:0]  exp_a, exp_b;
   logic [22:0] frac_a, frac_b;
@@ -270,8 +272,8 @@ module fga_fp_add #(
     sum_d.sum    = {1'b0, aln_q.man_big, 3'b000} + op_y_ext + {27'd0, carry_in};
     sum_d.sticky = aln_q.sticky;
     sum_d.exp_p1 = {1'b0, aln_q.exp_big} + 9'd1;
-    sum_d.sign       = aln_q.sign;
-    sum_d.spec       = aln_q.spec;
+    sum_d.sign   = aln_q.sign;
+    sum_d.spec   = aln_q.spec;
   end
 
   fga_pipe_stage #(
