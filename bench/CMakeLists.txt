@@ -8,3 +8,8 @@ foreach(dataset walking park kitti-gps)
   set_tests_properties(GtsamAgreement.${dataset} PROPERTIES LABELS "model;gtsam"
     SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+# kitti-gps is traced from the shared KITTI files (../shared/data beside the checkout,
+# or FGA_DATA_DIR); without them that check cannot run.
+if(NOT EXISTS ${PROJECT_SOURCE_DIR}/../shared/data/gtsam-kitti AND NOT DEFINED ENV{FGA_DATA_DIR})
+  set_tests_properties(GtsamAgreement.kitti-gps PROPERTIES DISABLED TRUE)
+endif()

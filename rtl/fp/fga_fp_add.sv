@@ -13,7 +13,7 @@
 // no second adder or negation. Subnormal results of an addition are always exact; they
 // leave normalization with an exponent below 1 and fga_fp_round_prep shifts them back.
 module fga_fp_add #(
-  parameter int unsigned Depth    = 4,  // register stages = latency in cycles, 1 .. 6
+  parameter int unsigned Depth    = 6,  // register stages = latency in cycles, 1 .. 6
   parameter int unsigned TagWidth = 1
 ) (
   input  logic                clk_i,

@@ -59,7 +59,7 @@ module fga_fp_div #(
   localparam int unsigned WW = 26;        // remainder width
 
   if (Depth < 1 || Depth > NumCuts) begin : g_depth_check
-    $error("%m: fga_fp_div supports Depth 1..%0d, got %0d", NumCuts, Depth);
+    $error("fga_fp_div supports Depth 1..%0d, got %0d", NumCuts, Depth);
   end
 
   // Cut number (priority) of the register after recurrence sub-step s.

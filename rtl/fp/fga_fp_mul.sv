@@ -27,7 +27,7 @@ module fga_fp_mul #(
   localparam int unsigned NumCuts = 4;
 
   if (Depth < 1 || Depth > NumCuts) begin : g_depth_check
-    $error("%m: fga_fp_mul supports Depth 1..%0d, got %0d", NumCuts, Depth);
+    $error("fga_fp_mul supports Depth 1..%0d, got %0d", NumCuts, Depth);
   end
 
   // Result class decided from the operands alone; the rounded value is used for kFinite.

@@ -27,7 +27,7 @@ module fga_fp_round_prep (
   localparam int unsigned MW = fga_pkg::ROUND_MAN_BITS;
 
   if ($bits(prep_o) != fga_pkg::ROUND_PREP_BITS) begin : g_width_check
-    $error("%m: fga_pkg::ROUND_PREP_BITS does not match round_prep_t");
+    $error("fga_pkg::ROUND_PREP_BITS does not match round_prep_t");
   end
 
   logic        subnormal;

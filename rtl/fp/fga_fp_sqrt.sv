@@ -53,11 +53,11 @@ module fga_fp_sqrt #(
   localparam int unsigned RootWidth = FracBits + 1;
 
   if (Depth < 1 || Depth > NumCuts) begin : g_depth_check
-    $error("%m: fga_fp_sqrt supports Depth 1..%0d, got %0d", NumCuts, Depth);
+    $error("fga_fp_sqrt supports Depth 1..%0d, got %0d", NumCuts, Depth);
   end
   // sum_is_negative's tree has 32 leaves.
   if (RemWidth > 33) begin : g_width_check
-    $error("%m: RemWidth %0d too wide for the sign tree", RemWidth);
+    $error("RemWidth %0d too wide for the sign tree", RemWidth);
   end
 
   // Priority of the register after iteration j (digit j+1); only every other iteration
@@ -376,7 +376,8 @@ module fga_fp_sqrt #(
     sr_d.prep    = prep_exp;
     sr_d.tag     = fin_side.tag;
 
-    if (rec_valid[NumIter] && fin_side.cls == ClsFinite) begin
+    // Checked out of reset only: before the first reset the valid bits are random.
+    if (rst_ni && rec_valid[NumIter] && fin_side.cls == ClsFinite) begin
       assert (fin_side.exp >= 8'd52 && fin_side.exp <= 8'd190);
     end
   end

@@ -27,7 +27,7 @@ module fga_lzc #(
   localparam int unsigned P = 2 ** CntWidth;  // leaves
 
   if (Width < 2 || CntWidth != $clog2(Width)) begin : g_param_error
-    $error("%m: Width = %0d must be at least 2, and CntWidth is derived", Width);
+    $error("Width = %0d must be at least 2, and CntWidth is derived", Width);
   end
 
   logic [P-1:0] padded;

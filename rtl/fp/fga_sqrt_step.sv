@@ -29,7 +29,7 @@ module fga_sqrt_step #(
 );
 
   if (Iter >= FracBits) begin : g_iter_check
-    $error("%m: fga_sqrt_step Iter %0d out of range 0..%0d", Iter, FracBits - 1);
+    $error("fga_sqrt_step Iter %0d out of range 0..%0d", Iter, FracBits - 1);
   end
 
   // Bit of the new digit in root units; in the remainder 2S sits one bit higher.
