@@ -88,6 +88,10 @@ def report(results, doc):
     if os.path.exists(sy):
         mods = json.load(open(sy))["modules"]
         parts += ["## Synthesis, Yosys 0.23 `synth_xilinx -family xc7` (`make synth`)", "",
+                  "Flow: `%s`. Logic levels: LUT and CARRY4 cells on the longest path "
+                  "between registers or ports (`ltp -noff` after deleting flip-flops and "
+                  "DSPs). Not timed: Yosys gives no clock estimate." % json.load(open(sy)).get(
+                      "tool", "synth_xilinx"), "",
                   md_table(["module", "config", "LUT", "FF", "DSP48E1", "BRAM", "CARRY4",
                             "logic levels"],
                            [[m["name"], m["config"], m["lut"], m["ff"], m["dsp"], m["bram"],
