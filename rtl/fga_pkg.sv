@@ -24,6 +24,15 @@ package fga_pkg;
   localparam int unsigned FP_STATUS_BITS  = 5;
   localparam int unsigned ROUND_PREP_BITS = 36;
 
+  // Class of an FP result, decided from the operands: fga_fp_round_pack uses the
+  // rounded value only for ClsFinite (module structs hold it as logic [1:0]).
+  typedef enum logic [1:0] {
+    ClsFinite = 2'd0,
+    ClsZero   = 2'd1,
+    ClsInf    = 2'd2,
+    ClsNan    = 2'd3
+  } fp_class_e;
+
   // Width of the rounding stage's unbounded exponent: biased, two's complement.
   localparam int unsigned ROUND_EXP_BITS = 10;
   // Significand handed to rounding: leading one at bit 26, then 23 fraction bits,

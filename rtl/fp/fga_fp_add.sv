@@ -366,35 +366,40 @@ module fga_fp_add #(
   // ---------------------------------------------------------------------------
   // Round: apply, then special values over the rounded result
   // ---------------------------------------------------------------------------
-  logic [31:0]         rounded;
-  fga_pkg::fp_status_t rounded_status;
-
   assign prep_q = rnd_q.prep;
 
-  fga_fp_round_pack u_round_pack (
-    .prep_i   (prep_q),
-    .result_o (rounded),
-    .status_o (rounded_status)
-  );
-
+  // Priority NaN, infinity, exact zero; the shared stage puts the special result over
+  // the rounded one.
+  logic [1:0]          cls;
+  logic                special_sign;
+  fga_pkg::fp_status_t special_status;
+  logic [31:0]         result_d;
   fga_pkg::fp_status_t status_d;
 
   always_comb begin
-    out_d.result = rounded;
-    status_d     = rounded_status;
-    if (rnd_q.zero) begin
-      out_d.result = {rnd_q.spec.zero_sign, 31'd0};
-      status_d     = '0;
-    end
+    cls               = fga_pkg::ClsFinite;
+    special_sign      = rnd_q.spec.zero_sign;
+    special_status    = '0;
+    special_status.nv = rnd_q.spec.nv;
+    if (rnd_q.zero) cls = fga_pkg::ClsZero;
     if (rnd_q.spec.inf) begin
-      out_d.result = {rnd_q.spec.inf_sign, 8'hFF, 23'd0};
-      status_d     = '0;
+      cls          = fga_pkg::ClsInf;
+      special_sign = rnd_q.spec.inf_sign;
     end
-    if (rnd_q.spec.nan) begin
-      out_d.result = fga_pkg::CANONICAL_NAN;
-      status_d     = '0;
-      status_d.nv  = rnd_q.spec.nv;
-    end
+    if (rnd_q.spec.nan) cls = fga_pkg::ClsNan;
+  end
+
+  fga_fp_round_pack u_round_pack (
+    .prep_i   (prep_q),
+    .cls_i    (cls),
+    .sign_i   (special_sign),
+    .special_i(special_status),
+    .result_o (result_d),
+    .status_o (status_d)
+  );
+
+  always_comb begin
+    out_d.result = result_d;
     out_d.status = status_d;
   end
 

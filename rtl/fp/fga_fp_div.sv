@@ -82,18 +82,11 @@ module fga_fp_div #(
     end
   endfunction
 
-  // Result class decided from the operands alone; the rounded value is used for ClsFinite.
-  typedef enum logic [1:0] {
-    ClsFinite = 2'd0,
-    ClsZero   = 2'd1,
-    ClsInf    = 2'd2,
-    ClsNan    = 2'd3
-  } cls_e;
 
   // What passes through the recurrence unchanged.
   typedef struct packed {
     logic                sign;
-    cls_e                cls;
+    logic [1:0]          cls;  // fga_pkg::fp_class_e
     logic                invalid;
     logic                div_zero;
     logic [TagWidth-1:0] tag;
@@ -150,10 +143,10 @@ module fga_fp_div #(
     in_ctl.sign     = a_i[31] ^ b_i[31];
     in_ctl.invalid  = a_snan || b_snan || (a_zero && b_zero) || (a_inf && b_inf);
     in_ctl.div_zero = b_zero && !a_zero && !a_inf && !a_nan;
-    if (a_nan || b_nan || (a_zero && b_zero) || (a_inf && b_inf)) in_ctl.cls = ClsNan;
-    else if (a_inf || b_zero)                                     in_ctl.cls = ClsInf;
-    else if (a_zero || b_inf)                                     in_ctl.cls = ClsZero;
-    else                                                          in_ctl.cls = ClsFinite;
+    if (a_nan || b_nan || (a_zero && b_zero) || (a_inf && b_inf)) in_ctl.cls = fga_pkg::ClsNan;
+    else if (a_inf || b_zero)                                     in_ctl.cls = fga_pkg::ClsInf;
+    else if (a_zero || b_inf)                                     in_ctl.cls = fga_pkg::ClsZero;
+    else                                                          in_ctl.cls = fga_pkg::ClsFinite;
     in_ctl.tag      = tag_i;
 
     // A subnormal's exponent is 1 - (leading zeros of its 24-bit significand); a normal
@@ -419,26 +412,24 @@ module fga_fp_div #(
   logic [31:0]         rounded;
   fga_pkg::fp_status_t rounded_status, status;
 
-  fga_fp_round_pack u_round_pack (
-    .prep_i  (prep_q),
-    .result_o(rounded),
-    .status_o(rounded_status)
-  );
-
   always_comb begin
     status    = '0;
     status.nv = pr_q.invalid;
     status.dz = pr_q.div_zero;
-    unique case (pr_q.cls)
-      ClsNan:  out_d.result = fga_pkg::CANONICAL_NAN;
-      ClsInf:  out_d.result = {pr_q.sign, 8'hFF, 23'd0};
-      ClsZero: out_d.result = {pr_q.sign, 31'd0};
-      default: begin
-        out_d.result = rounded;
-        status       = rounded_status;
-      end
-    endcase
-    out_d.status = status;
+  end
+
+  fga_fp_round_pack u_round_pack (
+    .prep_i   (prep_q),
+    .cls_i    (pr_q.cls),
+    .sign_i   (pr_q.sign),
+    .special_i(status),
+    .result_o (rounded),
+    .status_o (rounded_status)
+  );
+
+  always_comb begin
+    out_d.result = rounded;
+    out_d.status = rounded_status;
     out_d.tag    = pr_q.tag;
   end
 

@@ -30,13 +30,6 @@ module fga_fp_mul #(
     $error("fga_fp_mul supports Depth 1..%0d, got %0d", NumCuts, Depth);
   end
 
-  // Result class decided from the operands alone; the rounded value is used for kFinite.
-  typedef enum logic [1:0] {
-    ClsFinite = 2'd0,
-    ClsZero   = 2'd1,
-    ClsInf    = 2'd2,
-    ClsNan    = 2'd3
-  } cls_e;
 
   // ---------------------------------------------------------------------------
   // Stage A: classify, and count the leading zeros of the operand that may be subnormal
@@ -51,7 +44,7 @@ module fga_fp_mul #(
 
   typedef struct packed {
     logic                sign;
-    cls_e                cls;
+    logic [1:0]          cls;  // fga_pkg::fp_class_e
     logic                invalid;
     logic                both_sub;
     logic [7:0]          x_exp;   // effective biased exponents (1 for subnormals)
@@ -87,10 +80,10 @@ module fga_fp_mul #(
 
     sa_d.sign    = a_i[31] ^ b_i[31];
     sa_d.invalid = a_snan || b_snan || (a_inf && b_zero) || (a_zero && b_inf);
-    if (a_nan || b_nan || (a_inf && b_zero) || (a_zero && b_inf)) sa_d.cls = ClsNan;
-    else if (a_inf || b_inf)                                       sa_d.cls = ClsInf;
-    else if (a_zero || b_zero)                                     sa_d.cls = ClsZero;
-    else                                                           sa_d.cls = ClsFinite;
+    if (a_nan || b_nan || (a_inf && b_zero) || (a_zero && b_inf)) sa_d.cls = fga_pkg::ClsNan;
+    else if (a_inf || b_inf)                                       sa_d.cls = fga_pkg::ClsInf;
+    else if (a_zero || b_zero)                                     sa_d.cls = fga_pkg::ClsZero;
+    else                                                           sa_d.cls = fga_pkg::ClsFinite;
     sa_d.both_sub = a_sub && b_sub;
     sa_d.x_lz     = x_lz;
     sa_d.x_man    = x_man;
@@ -116,7 +109,7 @@ module fga_fp_mul #(
   // ---------------------------------------------------------------------------
   typedef struct packed {
     logic                sign;
-    cls_e                cls;
+    logic [1:0]          cls;  // fga_pkg::fp_class_e
     logic                invalid;
     logic signed [9:0]   exp;    // biased exponent of product/2^46
     logic signed [9:0]   exp1;   // exp + 1, for a product in [2, 4)
@@ -158,7 +151,7 @@ module fga_fp_mul #(
   // Stage C: one-bit normalization and the rounding decision
   // ---------------------------------------------------------------------------
   typedef struct packed {
-    cls_e                 cls;
+    logic [1:0]           cls;  // fga_pkg::fp_class_e
     logic                 sign;
     logic                 invalid;
     logic [fga_pkg::ROUND_PREP_BITS-1:0] prep;
@@ -208,7 +201,7 @@ module fga_fp_mul #(
   );
 
   // ---------------------------------------------------------------------------
-  // Stage D: apply the rounding, special values, output register
+  // Stage D: apply the rounding and the special values, output register
   // ---------------------------------------------------------------------------
   typedef struct packed {
     logic [31:0]         result;
@@ -224,26 +217,24 @@ module fga_fp_mul #(
 
   assign prep_q = sc_q.prep;
 
+  always_comb begin
+    special_status    = '0;
+    special_status.nv = sc_q.invalid;
+  end
+
   fga_fp_round_pack u_round_pack (
-    .prep_i  (prep_q),
-    .result_o(rounded),
-    .status_o(rounded_status)
+    .prep_i   (prep_q),
+    .cls_i    (sc_q.cls),
+    .sign_i   (sc_q.sign),
+    .special_i(special_status),
+    .result_o (rounded),
+    .status_o (rounded_status)
   );
 
   always_comb begin
-    sd_d.tag          = sc_q.tag;
-    special_status    = '0;
-    special_status.nv = sc_q.invalid;
-    sd_d.status       = special_status;
-    unique case (sc_q.cls)
-      ClsNan:  sd_d.result = fga_pkg::CANONICAL_NAN;
-      ClsInf:  sd_d.result = {sc_q.sign, 8'hFF, 23'd0};
-      ClsZero: sd_d.result = {sc_q.sign, 31'd0};
-      default: begin
-        sd_d.result = rounded;
-        sd_d.status = rounded_status;
-      end
-    endcase
+    sd_d.result = rounded;
+    sd_d.status = rounded_status;
+    sd_d.tag    = sc_q.tag;
   end
 
   fga_pipe_stage #(.Width($bits(sd_d)), .Present(fga_pkg::cut_present(Depth, 1))) u_cut1 (

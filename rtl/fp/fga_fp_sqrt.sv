@@ -132,17 +132,10 @@ module fga_fp_sqrt #(
   endfunction
   /* verilator lint_on UNUSEDSIGNAL */
 
-  // Result class decided from the operand alone; the rounded value is used for ClsFinite.
-  typedef enum logic [1:0] {
-    ClsFinite = 2'd0,
-    ClsZero   = 2'd1,
-    ClsInf    = 2'd2,
-    ClsNan    = 2'd3
-  } cls_e;
 
   // What travels beside the recurrence.
   typedef struct packed {
-    cls_e                cls;
+    logic [1:0]          cls;  // fga_pkg::fp_class_e
     logic                invalid;
     logic                sign;      // of a zero result
     logic [7:0]          exp;       // biased exponent of the result, 52..190
@@ -160,7 +153,7 @@ module fga_fp_sqrt #(
 
   // The rounding decision with the class, before the increment.
   typedef struct packed {
-    cls_e                 cls;
+    logic [1:0]           cls;  // fga_pkg::fp_class_e
     logic                 invalid;
     logic                 sign;
     logic [fga_pkg::ROUND_PREP_BITS-1:0] prep;  // fga_pkg::round_prep_t (Yosys 0.23)
@@ -221,17 +214,17 @@ module fga_fp_sqrt #(
     rec_in.side.sign    = a_sign;
     rec_in.side.invalid = 1'b0;
     if (a_exp_max && !a_frac_zero) begin
-      rec_in.side.cls     = ClsNan;
+      rec_in.side.cls     = fga_pkg::ClsNan;
       rec_in.side.invalid = !a_i[22];  // signaling NaN
     end else if (a_exp_zero && a_frac_zero) begin
-      rec_in.side.cls     = ClsZero;
+      rec_in.side.cls     = fga_pkg::ClsZero;
     end else if (a_sign) begin
-      rec_in.side.cls     = ClsNan;
+      rec_in.side.cls     = fga_pkg::ClsNan;
       rec_in.side.invalid = 1'b1;
     end else if (a_exp_max) begin
-      rec_in.side.cls     = ClsInf;
+      rec_in.side.cls     = fga_pkg::ClsInf;
     end else begin
-      rec_in.side.cls     = ClsFinite;
+      rec_in.side.cls     = fga_pkg::ClsFinite;
     end
 
     // Normalization by a one-hot select of the first non-zero pair m (t = 12 - m): each
@@ -377,7 +370,7 @@ module fga_fp_sqrt #(
     sr_d.tag     = fin_side.tag;
 
     // Checked out of reset only: before the first reset the valid bits are random.
-    if (rst_ni && rec_valid[NumIter] && fin_side.cls == ClsFinite) begin
+    if (rst_ni && rec_valid[NumIter] && fin_side.cls == fga_pkg::ClsFinite) begin
       assert (fin_side.exp >= 8'd52 && fin_side.exp <= 8'd190);
     end
   end
@@ -398,26 +391,26 @@ module fga_fp_sqrt #(
 
   assign prep_q = sr_q.prep;
 
+  always_comb begin
+    special_status    = '0;
+    special_status.nv = sr_q.invalid;
+  end
+
+  // Only +inf has class ClsInf (the root of -inf is a NaN), so the operand's sign
+  // serves both the zero (sqrt(-0) = -0) and the infinity.
   fga_fp_round_pack u_round_pack (
-    .prep_i  (prep_q),
-    .result_o(rounded),
-    .status_o(rounded_status)
+    .prep_i   (prep_q),
+    .cls_i    (sr_q.cls),
+    .sign_i   (sr_q.sign),
+    .special_i(special_status),
+    .result_o (rounded),
+    .status_o (rounded_status)
   );
 
   always_comb begin
-    so_d.tag          = sr_q.tag;
-    special_status    = '0;
-    special_status.nv = sr_q.invalid;
-    so_d.status       = special_status;
-    unique case (sr_q.cls)
-      ClsNan:  so_d.result = fga_pkg::CANONICAL_NAN;
-      ClsInf:  so_d.result = {1'b0, 8'hFF, 23'd0};
-      ClsZero: so_d.result = {sr_q.sign, 31'd0};
-      default: begin
-        so_d.result = rounded;
-        so_d.status = rounded_status;
-      end
-    endcase
+    so_d.result = rounded;
+    so_d.status = rounded_status;
+    so_d.tag    = sr_q.tag;
   end
 
   fga_pipe_stage #(.Width($bits(so_d)), .Present(fga_pkg::cut_present(Depth, 0))) u_cut_out (
