@@ -24,18 +24,6 @@ bool mxcsrIsDefault() { return (_mm_getcsr() & ~0x3Fu) == kMxcsrDefault; }
 
 namespace {
 
-float asFloat(std::uint32_t bits) {
-  float f;
-  std::memcpy(&f, &bits, sizeof f);
-  return f;
-}
-
-std::uint32_t asBits(float f) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &f, sizeof bits);
-  return bits;
-}
-
 // MXCSR flag bits: IE 0, DE 1 (denormal operand, not IEEE: masked out), ZE 2, OE 3, UE 4, PE 5.
 std::uint8_t ieeeFlags(std::uint32_t csr) {
   std::uint8_t f = 0;
@@ -50,8 +38,8 @@ std::uint8_t ieeeFlags(std::uint32_t csr) {
 }  // namespace
 
 FpResult hostCompute(FpOp op, std::uint32_t a, std::uint32_t b) {
-  volatile float va = asFloat(a);
-  volatile float vb = asFloat(b);
+  volatile float va = floatOf(a);
+  volatile float vb = floatOf(b);
   float fa = va;
   float fb = vb;
   __m128 xa = _mm_load_ss(&fa);
@@ -69,7 +57,7 @@ FpResult hostCompute(FpOp op, std::uint32_t a, std::uint32_t b) {
   _mm_setcsr(kMxcsrDefault);
   float r;
   _mm_store_ss(&r, xr);
-  return FpResult{asBits(r), ieeeFlags(csr)};
+  return FpResult{bitsOf(r), ieeeFlags(csr)};
 }
 
 bool isNan(std::uint32_t bits) { return (bits & 0x7F800000u) == 0x7F800000u && (bits & 0x7FFFFFu); }
@@ -78,9 +66,9 @@ bool isSubnormal(std::uint32_t bits) { return (bits & 0x7F800000u) == 0 && (bits
 
 bool exactTie(FpOp op, std::uint32_t a, std::uint32_t b, std::uint32_t rounded) {
   if (isNan(rounded) || (rounded & 0x7F800000u) == 0x7F800000u) return false;
-  const float r = asFloat(rounded);
-  const double da = asFloat(a);
-  const double db = asFloat(b);
+  const float r = floatOf(rounded);
+  const double da = floatOf(a);
+  const double db = floatOf(b);
   // Both neighbours' midpoints are exact in double (25 significant bits).
   const double lo = 0.5 * (static_cast<double>(r) + std::nextafter(r, -INFINITY));
   const double hi = 0.5 * (static_cast<double>(r) + std::nextafter(r, INFINITY));

@@ -2,6 +2,7 @@
 // Host-CPU oracle for the FP32 units: SSE scalar instructions, flags from MXCSR.
 
 #include <cstdint>
+#include <cstring>
 
 namespace fga::tb {
 
@@ -29,6 +30,18 @@ bool mxcsrIsDefault();
 
 // One operation on the host with flags cleared before and read after.
 FpResult hostCompute(FpOp op, std::uint32_t a, std::uint32_t b);
+
+inline float floatOf(std::uint32_t bits) {
+  float f;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+inline std::uint32_t bitsOf(float f) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  return bits;
+}
 
 bool isNan(std::uint32_t bits);
 bool isSubnormal(std::uint32_t bits);

@@ -6,18 +6,6 @@
 namespace fga::tb {
 namespace {
 
-std::uint32_t bitsOf(float f) {
-  std::uint32_t u;
-  std::memcpy(&u, &f, sizeof u);
-  return u;
-}
-
-float floatOf(std::uint32_t u) {
-  float f;
-  std::memcpy(&f, &u, sizeof f);
-  return f;
-}
-
 std::uint32_t pack(std::uint32_t sign, std::uint32_t exp, std::uint32_t frac) {
   return (sign << 31) | ((exp & 0xFFu) << 23) | (frac & 0x7FFFFFu);
 }
