@@ -7,7 +7,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 RTL_SRCS    := rtl/fga_pkg.sv $(sort $(wildcard rtl/*/*.sv))
 # Top-level modules: every module that lint and the Yosys smoke check stand-alone.
 TOPS        := $(sort $(basename $(notdir $(wildcard rtl/fp/fga_fp_add.sv rtl/fp/fga_fp_mul.sv \
-                 rtl/fp/fga_fp_div.sv rtl/fp/fga_fp_sqrt.sv))))
+                 rtl/fp/fga_fp_div.sv rtl/fp/fga_fp_sqrt.sv rtl/qr/fga_qr_engine.sv))))
 PY          ?= python3
 DATASET     ?= walking
 TEST        ?=
@@ -34,7 +34,7 @@ build: configure ## build the model, the Verilated benches and the netlists
 lint: deps ## Verilator -Wall lint of every top module in rtl/
 	@for top in $(TOPS); do \
 	  echo "lint $$top"; \
-	  verilator --lint-only -Wall -Irtl -Irtl/fp $(RTL_SRCS) --top-module $$top || exit 1; \
+	  verilator --lint-only -Wall --unroll-count 1024 -Irtl -Irtl/fp $(RTL_SRCS) --top-module $$top || exit 1; \
 	done
 
 yosys-smoke: deps ## Yosys elaboration check (hierarchy, proc, check -assert) of every top

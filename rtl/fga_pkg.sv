@@ -57,6 +57,61 @@ package fga_pkg;
   localparam int unsigned MUT_DROP_STICKY     = 3;  // the unit's sticky bit ignored
   localparam int unsigned MUT_SUBNORM_EXP     = 4;  // subnormal output shifted one too few
   localparam int unsigned MUT_COUNT           = 5;
+  // QR engine mutants (rtl/qr/).
+  localparam int unsigned MUT_QR_SWAP_PAIR    = 20;  // tree level 2 pairs (P01, P45), (P23, P67)
+  localparam int unsigned MUT_QR_LATE         = 21;  // pivot evaluated before its last update
+  localparam int unsigned MUT_QR_TAG          = 22;  // output header carries another context's tag
+
+  // ---------------------------------------------------------------------------
+  // QR engine
+  // ---------------------------------------------------------------------------
+  // Reduction width K of every dot product and sum of squares (docs/arithmetic-order.md).
+  localparam int unsigned QR_K         = 8;
+  localparam int unsigned QR_ROW_BITS  = 6;   // row index; MaxRows <= 64
+  localparam int unsigned QR_COL_BITS  = 6;   // column index and count; MaxCols <= 32
+  localparam logic [31:0] FP_NEG_ZERO  = 32'h8000_0000;  // x + (-0) = x for every x, no flag
+  localparam logic [31:0] FP_POS_ZERO  = 32'h0000_0000;
+  localparam logic [31:0] FP_ONE       = 32'h3F80_0000;
+  // Latencies the engine's schedules are built on (the units' default Depths).
+  localparam int unsigned QR_MUL_LAT   = 4;
+  localparam int unsigned QR_ADD_LAT   = 6;
+  localparam int unsigned QR_SQRT_LAT  = 15;
+  localparam int unsigned QR_DIV_LAT   = 14;
+
+  // Lane operations (fga_qr_lane).
+  typedef enum logic [2:0] {
+    LaneNop  = 3'd0,
+    LaneInit = 3'd1,  // every partial := -0 (absent)
+    LaneDot  = 3'd2,  // partial[q] += present ? a * b : -0
+    LaneTree = 3'd3,  // partial[dst] := partial[qa] + partial[qb]
+    LaneMul  = 3'd4,  // result := a * b
+    LaneAdd  = 3'd5,  // result := a + b, or a - b with sub
+    LaneUpd  = 3'd6   // write row: b - t * a (t: the lane's scale register)
+  } lane_op_e;
+
+  // Position of the lowest set bit of a row mask (all zeros: 63). A balanced
+  // tree of 2:1 selections, six levels for 64 rows.
+  // The top bit of the last level only matters when the mask is empty.
+  /* verilator lint_off UNUSEDSIGNAL */
+  function automatic logic [5:0] lowest_set64(input logic [63:0] m);
+    logic [31:0] l1;
+    logic [15:0] l2;
+    logic [7:0]  l3;
+    logic [3:0]  l4;
+    logic [5:0]  pos;
+    pos[5] = (m[31:0] == 32'd0);
+    l1     = pos[5] ? m[63:32] : m[31:0];
+    pos[4] = (l1[15:0] == 16'd0);
+    l2     = pos[4] ? l1[31:16] : l1[15:0];
+    pos[3] = (l2[7:0] == 8'd0);
+    l3     = pos[3] ? l2[15:8] : l2[7:0];
+    pos[2] = (l3[3:0] == 4'd0);
+    l4     = pos[2] ? l3[7:4] : l3[3:0];
+    pos[1] = (l4[1:0] == 2'd0);
+    pos[0] = pos[1] ? ~l4[2] : ~l4[0];
+    lowest_set64 = pos;
+  endfunction
+  /* verilator lint_on UNUSEDSIGNAL */
 
   // Stage i (0-based) of a unit with NumCuts cut points holds a register when the
   // unit's depth covers it. Cuts are listed by priority: cut 0 is filled first.

@@ -1,0 +1,29 @@
+// fga_qr_bank: one column of every context of the QR engine's working blocks.
+//
+// 2^AddrBits words ({context, row}), one write port and two asynchronous read ports:
+// port 0 for the Update unit that owns the column, port 1 shared by the Evaluate unit
+// and the output. A LUT RAM on the FPGA; entries outside a block's pattern are never
+// written and read as whatever is there (the readers mask them to +0).
+module fga_qr_bank #(
+  parameter int unsigned AddrBits = 8
+) (
+  input  logic                clk_i,
+  input  logic                we_i,
+  input  logic [AddrBits-1:0] waddr_i,
+  input  logic [31:0]         wdata_i,
+  input  logic [AddrBits-1:0] raddr0_i,
+  output logic [31:0]         rdata0_o,
+  input  logic [AddrBits-1:0] raddr1_i,
+  output logic [31:0]         rdata1_o
+);
+
+  logic [31:0] mem_q [2**AddrBits];
+
+  always_ff @(posedge clk_i) begin
+    if (we_i) mem_q[waddr_i] <= wdata_i;
+  end
+
+  assign rdata0_o = mem_q[raddr0_i];
+  assign rdata1_o = mem_q[raddr1_i];
+
+endmodule

@@ -1,0 +1,811 @@
+// fga_qr_engine: the Householder QR engine (docs/architecture.md "QR engine",
+// interface and formats in docs/qr-engine.md).
+//
+// Holds Contexts working blocks. The loader fills a free context from the input
+// stream; the Evaluate unit turns each context's next pivot column into a reflection;
+// NU Update units apply published reflections to the later columns in jobs of up to
+// Lanes columns; the output streams a finished context out and frees it. This module
+// holds the contexts' state and decides which work goes where:
+//
+//   per context   state, header, pattern of every column, per column the number of
+//                 reflections applied and a busy bit, two reflection slots (k mod 2),
+//                 R_kk per column, flags, status, the residual
+//   skip          a column with no term in a reflection's rows (or a null reflection)
+//                 takes it at once, without a job
+//   jobs          an idle unit gets the columns of one (context, reflection); the one
+//                 holding the next pivot column (k + 1) goes first
+//   Evaluate      the next pivot k of a context once column k has k reflections and
+//                 slot k mod 2 is free; the residual once every column is done
+module fga_qr_engine #(
+  parameter int unsigned MaxRows  = 54,
+  parameter int unsigned MaxCols  = 31,
+  parameter int unsigned NU       = 5,
+  parameter int unsigned Lanes    = 8,
+  parameter int unsigned Contexts = 4
+) (
+  input  logic          clk_i,
+  input  logic          rst_ni,
+  input  logic          in_valid_i,
+  output logic          in_ready_o,
+  input  logic [31:0]   in_data_i,
+  input  logic          in_last_i,
+  output logic          out_valid_o,
+  input  logic          out_ready_i,
+  output logic [31:0]   out_data_o,
+  output logic          out_last_o,
+  output logic          done_o,
+  output logic [7:0]    done_tag_o,
+  input  logic [NU-1:0] unit_mask_i,
+  input  logic [3:0]    lane_limit_i,
+  output logic [31:0]   cycles_o,
+  output logic [31:0]   blocks_o,
+  output logic [31:0]   lane_busy_o
+);
+
+  if (MaxRows < 1 || MaxRows > 64 || MaxCols < 2 || MaxCols > 32 || NU < 1 || NU > 8 ||
+      Lanes < 1 || Lanes > 8 || Contexts < 2 || Contexts > 8) begin : g_param_check
+    $error("fga_qr_engine: MaxRows 1..64, MaxCols 2..32, NU 1..8, Lanes 1..8, Contexts 2..8");
+  end
+
+  localparam int unsigned CtxBits  = $clog2(Contexts);
+  localparam int unsigned ColBits  = $clog2(MaxCols);
+  localparam int unsigned AddrBits = CtxBits + 6;
+  localparam int unsigned NColsMax = (MaxCols + NU - 1) / NU;  // columns of unit 0
+  localparam int unsigned LocBits  = (NColsMax > 1) ? $clog2(NColsMax) : 1;
+  localparam int unsigned NEntries = Contexts * MaxCols;
+
+  typedef enum logic [1:0] {CtxFree, CtxLoad, CtxElim, CtxOut} ctx_state_e;
+
+  // ---------------------------------------------------------------------------
+  // Context state
+  // ---------------------------------------------------------------------------
+  ctx_state_e  cst_q [Contexts];
+  ctx_state_e  cst_d [Contexts];
+  logic [31:0] hdr_q [Contexts];
+  logic [3:0]  reject_q [Contexts];
+  logic [5:0]  kev_q [Contexts];          // next pivot to evaluate
+  logic [5:0]  kev_d [Contexts];
+  logic        res_done_q [Contexts];
+  logic        res_done_d [Contexts];
+  logic [31:0] residual_q [Contexts];
+  // Sticky flags {nv, dz, of, uf, nx} (fga_pkg::fp_status_t's order; Yosys 0.23 cannot
+  // hold a package struct in an array).
+  logic [4:0]  flags_q [Contexts];
+  logic [4:0]  flags_d [Contexts];
+  logic        nonfinite_in_q [Contexts];
+  logic        nonfinite_in_d [Contexts];
+  logic [7:0]  first_def_q [Contexts];
+  logic [7:0]  ndef_q [Contexts];
+  logic [31:0] start_q [Contexts];
+  logic [31:0] lat_q [Contexts];
+
+  logic [63:0] pat_q [NEntries];
+  logic [63:0] pat_d [NEntries];
+  logic [5:0]  applied_q [NEntries];
+  logic [5:0]  applied_d [NEntries];
+  logic        busy_q [NEntries];
+  logic        busy_d [NEntries];
+  logic [31:0] alpha_q [NEntries];
+
+  // Reflection slots, index ctx * 2 + (k mod 2).
+  logic        sl_valid_q [Contexts*2];
+  logic        sl_valid_d [Contexts*2];
+  logic [5:0]  sl_k_q [Contexts*2];
+  logic [63:0] sl_s_q [Contexts*2];
+  logic [31:0] sl_beta_q [Contexts*2];
+  logic        sl_null_q [Contexts*2];
+
+  // v buffers, {context, slot, row}: written by the Evaluate unit, read by the units.
+  logic [31:0] vbuf_q [2**(CtxBits+7)];
+
+  logic [31:0] cycles_q, blocks_q, lane_busy_q;
+
+  // Header fields of every context (docs/qr-engine.md).
+  logic [5:0] cols_of [Contexts];
+  logic [5:0] nelim_of [Contexts];
+  always_comb begin
+    for (int c = 0; c < Contexts; c++) begin
+      cols_of[c]  = hdr_q[c][11:6];
+      nelim_of[c] = hdr_q[c][17:12];
+    end
+  end
+
+  // ---------------------------------------------------------------------------
+  // Loader
+  // ---------------------------------------------------------------------------
+  logic               free_valid;
+  logic [CtxBits-1:0] free_ctx;
+  logic               ld_hdr, ld_pat_we, ld_val_we, ld_nonfinite, ld_end, ld_wr_block;
+  logic [CtxBits-1:0] ld_ctx;
+  logic [31:0]        ld_hdr_word, ld_val_data;
+  logic [63:0]        ld_pat;
+  logic [5:0]         ld_col, ld_row;
+  logic [3:0]         ld_reject;
+
+  always_comb begin
+    free_valid = 1'b0;
+    free_ctx   = '0;
+    for (int c = Contexts - 1; c >= 0; c--) begin
+      if (cst_q[c] == CtxFree) begin
+        free_valid = 1'b1;
+        free_ctx   = CtxBits'(c);
+      end
+    end
+  end
+
+  fga_qr_loader #(
+    .MaxRows(MaxRows),
+    .MaxCols(MaxCols),
+    .CtxBits(CtxBits)
+  ) u_loader (
+    .clk_i       (clk_i),
+    .rst_ni      (rst_ni),
+    .in_valid_i  (in_valid_i),
+    .in_ready_o  (in_ready_o),
+    .in_data_i   (in_data_i),
+    .in_last_i   (in_last_i),
+    .free_valid_i(free_valid),
+    .free_ctx_i  (free_ctx),
+    .wr_block_i  (ld_wr_block),
+    .hdr_o       (ld_hdr),
+    .ctx_o       (ld_ctx),
+    .hdr_word_o  (ld_hdr_word),
+    .pat_we_o    (ld_pat_we),
+    .pat_o       (ld_pat),
+    .wr_col_o    (ld_col),
+    .val_we_o    (ld_val_we),
+    .val_row_o   (ld_row),
+    .val_data_o  (ld_val_data),
+    .nonfinite_o (ld_nonfinite),
+    .end_o       (ld_end),
+    .end_reject_o(ld_reject)
+  );
+
+  // ---------------------------------------------------------------------------
+  // Column banks: column j belongs to Update unit j mod NU, at its local index j / NU
+  // ---------------------------------------------------------------------------
+  logic [AddrBits-1:0] unit_rd_addr [NU];
+  logic [AddrBits-1:0] unit_wr_addr [NU];
+  logic [NColsMax*32-1:0] unit_rd_data [NU];
+  logic [NColsMax*32-1:0] unit_wr_data [NU];
+  logic [NColsMax-1:0]    unit_wr_en [NU];
+  logic [AddrBits-1:0] aux_addr;
+  logic [ColBits-1:0]  aux_col;
+  logic [31:0]         aux_data;
+  logic [31:0]         bank_aux_data [MaxCols];
+  logic [MaxCols-1:0]  bank_unit_we;
+
+  for (genvar j = 0; j < MaxCols; j++) begin : g_bank
+    localparam int unsigned U = j % NU;
+    localparam int unsigned I = j / NU;
+    logic                we;
+    logic [AddrBits-1:0] waddr;
+    logic [31:0]         wdata, rdata0;
+    assign bank_unit_we[j] = unit_wr_en[U][I];
+    // An Update unit's write goes first; the loader waits (ld_wr_block).
+    assign we    = bank_unit_we[j] || (ld_val_we && ld_col == 6'(j));
+    assign waddr = bank_unit_we[j] ? unit_wr_addr[U] : {ld_ctx, ld_row};
+    assign wdata = bank_unit_we[j] ? unit_wr_data[U][I*32 +: 32] : ld_val_data;
+    fga_qr_bank #(.AddrBits(AddrBits)) u_bank (
+      .clk_i   (clk_i),
+      .we_i    (we),
+      .waddr_i (waddr),
+      .wdata_i (wdata),
+      .raddr0_i(unit_rd_addr[U]),
+      .rdata0_o(rdata0),
+      .raddr1_i(aux_addr),
+      .rdata1_o(bank_aux_data[j])
+    );
+    assign unit_rd_data[U][I*32 +: 32] = rdata0;
+  end
+  // Local indices a unit has no column for (j >= MaxCols) read +0 and are never chosen.
+  for (genvar u = 0; u < NU; u++) begin : g_pad
+    for (genvar i = 0; i < NColsMax; i++) begin : g_i
+      if (u + i * NU >= MaxCols) begin : g_none
+        assign unit_rd_data[u][i*32 +: 32] = 32'd0;
+      end
+    end
+  end
+  assign ld_wr_block = (ld_col < 6'(MaxCols)) && bank_unit_we[ld_col[ColBits-1:0]];
+  assign aux_data    = bank_aux_data[aux_col];
+
+  // ---------------------------------------------------------------------------
+  // Evaluate unit
+  // ---------------------------------------------------------------------------
+  logic               ev_ready, ev_start, ev_residual, ev_slot;
+  logic [CtxBits-1:0] ev_ctx;
+  logic [5:0]         ev_k;
+  logic [ColBits-1:0] ev_col;
+  logic [63:0]        ev_rows, ev_pat;
+  logic               ev_aux_req;
+  logic [AddrBits-1:0] ev_aux_addr;
+  logic [ColBits-1:0] ev_aux_col;
+  logic               ev_v_we;
+  logic [CtxBits+6:0] ev_v_addr;
+  logic [31:0]        ev_v_data;
+  logic               ev_pub, ev_res, ev_out_slot, ev_out_null;
+  logic [CtxBits-1:0] ev_out_ctx;
+  logic [5:0]         ev_out_k;
+  logic [63:0]        ev_out_s;
+  logic [31:0]        ev_out_beta, ev_out_alpha;
+  fga_pkg::fp_status_t ev_out_flags;
+
+  // Rows at or below row r: ~((1 << r) - 1).
+  function automatic logic [63:0] rows_from(input logic [5:0] r);
+    rows_from = ~((64'd1 << r) - 64'd1);
+  endfunction
+
+  always_comb begin
+    logic found;
+    found       = 1'b0;
+    ev_start    = 1'b0;
+    ev_residual = 1'b0;
+    ev_ctx      = '0;
+    ev_k        = '0;
+    ev_col      = '0;
+    ev_rows     = '0;
+    ev_pat      = '0;
+    for (int c = 0; c < Contexts; c++) begin
+      logic [5:0] k, nelim, cols, last;
+      logic [63:0] pk, pl;
+      logic        pivot_ready, res_ready;
+      k     = kev_q[c];
+      nelim = nelim_of[c];
+      cols  = cols_of[c];
+      last  = cols - 6'd1;
+      pk    = pat_q[c*MaxCols + 32'(k[ColBits-1:0])];
+      pl    = pat_q[c*MaxCols + 32'(last[ColBits-1:0])];
+      pivot_ready = (k < nelim) && applied_q[c*MaxCols + 32'(k[ColBits-1:0])] == k &&
+                    !busy_q[c*MaxCols + 32'(k[ColBits-1:0])] && !sl_valid_q[c*2 + 32'(k[0])];
+`ifdef FGA_MUTANTS
+      // Mutant: the pivot is read while its last update is still on its way.
+      if (mutant == fga_pkg::MUT_QR_LATE && k != 6'd0 && k < nelim &&
+          applied_q[c*MaxCols + 32'(k[ColBits-1:0])] == k - 6'd1 &&
+          busy_q[c*MaxCols + 32'(k[ColBits-1:0])] && !sl_valid_q[c*2 + 32'(k[0])])
+        pivot_ready = 1'b1;
+`endif
+      res_ready = (k == nelim) && !res_done_q[c] &&
+                  (last < nelim || (applied_q[c*MaxCols + 32'(last[ColBits-1:0])] == nelim &&
+                                    !busy_q[c*MaxCols + 32'(last[ColBits-1:0])]));
+      if (!found && cst_q[c] == CtxElim && (pivot_ready || res_ready)) begin
+        found       = 1'b1;
+        ev_start    = ev_ready;
+        ev_residual = !pivot_ready;
+        ev_ctx      = CtxBits'(c);
+        ev_k        = k;
+        if (pivot_ready) begin
+          ev_col  = k[ColBits-1:0];
+          ev_rows = (pk & rows_from(k + 6'd1)) | (64'd1 << k);
+          ev_pat  = pk;
+        end else begin
+          ev_col  = last[ColBits-1:0];
+          ev_rows = (last < nelim) ? 64'd0 : (pl & rows_from(nelim));
+          ev_pat  = pl;
+        end
+      end
+    end
+  end
+  assign ev_slot = ev_k[0];
+
+  fga_qr_evaluate #(
+    .CtxBits(CtxBits),
+    .ColBits(ColBits)
+  ) u_evaluate (
+    .clk_i      (clk_i),
+    .rst_ni     (rst_ni),
+    .ready_o    (ev_ready),
+    .start_i    (ev_start),
+    .residual_i (ev_residual),
+    .ctx_i      (ev_ctx),
+    .slot_i     (ev_slot),
+    .k_i        (ev_k),
+    .col_i      (ev_col),
+    .rows_i     (ev_rows),
+    .pat_i      (ev_pat),
+    .aux_req_o  (ev_aux_req),
+    .aux_addr_o (ev_aux_addr),
+    .aux_col_o  (ev_aux_col),
+    .aux_data_i (aux_data),
+    .v_we_o     (ev_v_we),
+    .v_addr_o   (ev_v_addr),
+    .v_data_o   (ev_v_data),
+    .pub_o      (ev_pub),
+    .res_o      (ev_res),
+    .out_ctx_o  (ev_out_ctx),
+    .out_slot_o (ev_out_slot),
+    .out_k_o    (ev_out_k),
+    .out_s_o    (ev_out_s),
+    .out_beta_o (ev_out_beta),
+    .out_alpha_o(ev_out_alpha),
+    .out_null_o (ev_out_null),
+    .out_flags_o(ev_out_flags)
+  );
+
+  always_ff @(posedge clk_i) begin
+    if (ev_v_we) vbuf_q[ev_v_addr] <= ev_v_data;
+  end
+
+  // ---------------------------------------------------------------------------
+  // Update units and their jobs
+  // ---------------------------------------------------------------------------
+  logic                     job_ready [NU];
+  logic                     job_valid [NU];
+  logic [CtxBits-1:0]       job_ctx [NU];
+  logic                     job_slot [NU];
+  logic [Lanes-1:0]         job_lane_en [NU];
+  logic [Lanes*LocBits-1:0] job_lane_col [NU];
+  logic [Lanes*64-1:0]      job_lane_pat [NU];
+  logic                     u_done [NU];
+  logic [CtxBits-1:0]       u_done_ctx [NU];
+  logic [63:0]              u_done_s [NU];
+  logic [NColsMax-1:0]      u_done_cols [NU];
+  logic [4:0]               u_done_flags [NU];
+  logic [3:0]               u_busy_lanes [NU];
+  logic [CtxBits+6:0]       u_v_addr [NU];
+  logic [NColsMax-1:0]      u_pick [NU];      // local columns given lanes in this cycle's job
+
+  // cand(c, s, j): column j of context c can take the reflection in slot s in a job.
+  function automatic logic has_term(input logic [63:0] s, input logic [63:0] p);
+    has_term = (s & p) != 64'd0;
+  endfunction
+
+  for (genvar u = 0; u < NU; u++) begin : g_unit
+    localparam int unsigned NCols = (MaxCols - u + NU - 1) / NU;
+    logic [NColsMax-1:0] cand;
+    logic                found;
+    logic [CtxBits-1:0]  ctx;
+    logic                slot;
+
+    always_comb begin
+      logic [NColsMax-1:0] cs;
+      logic                piv;
+      logic                found_pivot;
+      found       = 1'b0;
+      found_pivot = 1'b0;
+      ctx         = '0;
+      slot        = 1'b0;
+      cand        = '0;
+      for (int c = 0; c < Contexts; c++) begin
+        for (int s = 0; s < 2; s++) begin
+          cs  = '0;
+          piv = 1'b0;
+          for (int i = 0; i < NColsMax; i++) begin
+            if (u + i * NU < MaxCols) begin
+              cs[i] = cst_q[c] == CtxElim && sl_valid_q[c*2+s] && !sl_null_q[c*2+s] &&
+                      6'(u + i * NU) < cols_of[c] && 6'(u + i * NU) > sl_k_q[c*2+s] &&
+                      applied_q[c*MaxCols + u + i*NU] == sl_k_q[c*2+s] &&
+                      !busy_q[c*MaxCols + u + i*NU] &&
+                      has_term(sl_s_q[c*2+s], pat_q[c*MaxCols + u + i*NU]);
+              if (cs[i] && 6'(u + i * NU) == sl_k_q[c*2+s] + 6'd1) piv = 1'b1;
+            end
+          end
+          // The first (context, slot) holding the next pivot, else the first with work.
+          if (cs != '0 && ((piv && !found_pivot) || !found)) begin
+            found       = 1'b1;
+            found_pivot = piv;
+            ctx         = CtxBits'(c);
+            slot        = s[0];
+            cand        = cs;
+          end
+        end
+      end
+    end
+
+    // Lane l takes the l-th candidate (constant indices only: a prefix count).
+    always_comb begin
+      logic [3:0] taken_lanes;
+      logic [3:0] limit;
+      limit = (lane_limit_i == 4'd0 || 32'(lane_limit_i) > Lanes) ? 4'(Lanes) : lane_limit_i;
+      u_pick[u] = '0;
+      job_lane_en[u]  = '0;
+      job_lane_col[u] = '0;
+      job_lane_pat[u] = '0;
+      taken_lanes = 4'd0;
+      for (int i = 0; i < NColsMax; i++) begin
+        if (cand[i] && taken_lanes < limit) begin
+          u_pick[u][i] = 1'b1;
+          for (int l = 0; l < Lanes; l++) begin
+            if (4'(l) == taken_lanes) begin
+              job_lane_en[u][l] = 1'b1;
+              job_lane_col[u][l*LocBits +: LocBits] = LocBits'(i);
+              job_lane_pat[u][l*64 +: 64] = pat_q[32'(ctx)*MaxCols + u + i*NU];
+            end
+          end
+        end
+        taken_lanes = taken_lanes + {3'd0, cand[i] && taken_lanes < limit};
+      end
+    end
+
+    assign job_valid[u] = found && unit_mask_i[u] && job_ready[u];
+    assign job_ctx[u]   = ctx;
+    assign job_slot[u]  = slot;
+
+    logic [NCols*32-1:0] rd_data, wr_data;
+    logic [NCols-1:0]    wr_en, done_cols;
+    assign rd_data = unit_rd_data[u][NCols*32-1:0];
+
+    fga_qr_update #(
+      .Lanes  (Lanes),
+      .NCols  (NCols),
+      .CtxBits(CtxBits),
+      .LocBits(LocBits)
+    ) u_update (
+      .clk_i         (clk_i),
+      .rst_ni        (rst_ni),
+      .job_ready_o   (job_ready[u]),
+      .job_valid_i   (job_valid[u]),
+      .job_ctx_i     (ctx),
+      .job_slot_i    (slot),
+      .job_k_i       (sl_k_q[32'(ctx)*2 + 32'(slot)]),
+      .job_s_i       (sl_s_q[32'(ctx)*2 + 32'(slot)]),
+      .job_beta_i    (sl_beta_q[32'(ctx)*2 + 32'(slot)]),
+      .job_lane_en_i (job_lane_en[u]),
+      .job_lane_col_i(job_lane_col[u]),
+      .job_lane_pat_i(job_lane_pat[u]),
+      .v_addr_o      (u_v_addr[u]),
+      .v_data_i      (vbuf_q[u_v_addr[u]]),
+      .rd_addr_o     (unit_rd_addr[u]),
+      .rd_data_i     (rd_data),
+      .wr_en_o       (wr_en),
+      .wr_addr_o     (unit_wr_addr[u]),
+      .wr_data_o     (wr_data),
+      .done_o        (u_done[u]),
+      .done_ctx_o    (u_done_ctx[u]),
+      .done_s_o      (u_done_s[u]),
+      .done_cols_o   (done_cols),
+      .done_flags_o  (u_done_flags[u]),
+      .busy_lanes_o  (u_busy_lanes[u])
+    );
+    always_comb begin
+      unit_wr_en[u]   = '0;
+      unit_wr_data[u] = '0;
+      u_done_cols[u]  = '0;
+      unit_wr_en[u][NCols-1:0]         = wr_en;
+      unit_wr_data[u][NCols*32-1:0]    = wr_data;
+      u_done_cols[u][NCols-1:0]        = done_cols;
+    end
+  end
+
+  // ---------------------------------------------------------------------------
+  // Output
+  // ---------------------------------------------------------------------------
+  logic               out_sel_valid, out_busy, out_free;
+  logic [CtxBits-1:0] out_sel_ctx, out_ctx, out_hdr_ctx;
+  logic [5:0]         out_col;
+  logic [AddrBits-1:0] out_aux_addr;
+  logic [31:0]        out_status;
+
+  always_comb begin
+    out_sel_valid = 1'b0;
+    out_sel_ctx   = '0;
+    for (int c = Contexts - 1; c >= 0; c--) begin
+      if (cst_q[c] == CtxOut) begin
+        out_sel_valid = 1'b1;
+        out_sel_ctx   = CtxBits'(c);
+      end
+    end
+  end
+
+  // Status word (docs/qr-engine.md); the output adds the non-finite result bit.
+  always_comb begin
+    logic [4:0] f;
+    logic rejected;
+    f          = flags_q[out_ctx];
+    rejected   = reject_q[out_ctx] != 4'd0;
+    out_status = '0;
+    if (!rejected) begin
+      out_status[0]     = f[4];  // nv
+      out_status[2]     = f[3];  // dz
+      out_status[3]     = f[2];  // of
+      out_status[4]     = f[1];  // uf
+      out_status[5]     = f[0];  // nx
+      out_status[6]     = ndef_q[out_ctx] != 8'd0;
+      out_status[7]     = nonfinite_in_q[out_ctx];
+      out_status[23:16] = first_def_q[out_ctx];
+      out_status[31:24] = ndef_q[out_ctx];
+    end else begin
+      out_status[23:16] = 8'hFF;
+    end
+    out_status[10] = reject_q[out_ctx][3];
+    out_status[12] = reject_q[out_ctx][2];
+    out_status[13] = reject_q[out_ctx][1];
+    out_status[14] = reject_q[out_ctx][0];
+  end
+
+  always_comb begin
+    out_hdr_ctx = out_ctx;
+`ifdef FGA_MUTANTS
+    if (mutant == fga_pkg::MUT_QR_TAG) out_hdr_ctx = out_ctx ^ CtxBits'(1);
+`endif
+  end
+
+  fga_qr_output #(.CtxBits(CtxBits)) u_output (
+    .clk_i      (clk_i),
+    .rst_ni     (rst_ni),
+    .sel_valid_i(out_sel_valid && !out_busy),
+    .sel_ctx_i  (out_sel_ctx),
+    .busy_o     (out_busy),
+    .ctx_o      (out_ctx),
+    .hdr_word_i ({hdr_q[out_hdr_ctx][31:24], hdr_q[out_ctx][23:0]}),
+    .reject_i   (reject_q[out_ctx] != 4'd0),
+    .status_i   (out_status),
+    .cycles_i   (lat_q[out_ctx]),
+    .residual_i (residual_q[out_ctx]),
+    .col_o      (out_col),
+    .alpha_i    (alpha_q[32'(out_ctx)*MaxCols + 32'(out_col)]),
+    .pat_i      (pat_q[32'(out_ctx)*MaxCols + 32'(out_col)]),
+    .aux_gnt_i  (!ev_aux_req),
+    .aux_addr_o (out_aux_addr),
+    .aux_data_i (aux_data),
+    .out_valid_o(out_valid_o),
+    .out_ready_i(out_ready_i),
+    .out_data_o (out_data_o),
+    .out_last_o (out_last_o),
+    .free_o     (out_free)
+  );
+
+  // The Evaluate unit has the shared read port whenever it asks.
+  assign aux_addr = ev_aux_req ? ev_aux_addr : out_aux_addr;
+  assign aux_col  = ev_aux_req ? ev_aux_col : ColBits'(out_col);
+
+  // ---------------------------------------------------------------------------
+  // Context state updates
+  // ---------------------------------------------------------------------------
+  logic [Contexts-1:0] ctx_done;
+
+  always_comb begin
+    for (int c = 0; c < Contexts; c++) begin
+      logic all_done;
+      logic [5:0] nelim, cols;
+      nelim    = nelim_of[c];
+      cols     = cols_of[c];
+      all_done = (kev_q[c] == nelim) && res_done_q[c];
+      for (int j = 0; j < MaxCols; j++) begin
+        if (6'(j) < cols && 6'(j) >= nelim &&
+            (applied_q[c*MaxCols + j] != nelim || busy_q[c*MaxCols + j]))
+          all_done = 1'b0;
+      end
+      ctx_done[c] = (cst_q[c] == CtxElim) && all_done;
+    end
+  end
+
+  always_comb begin
+    for (int c = 0; c < Contexts; c++) begin
+      cst_d[c]          = cst_q[c];
+      kev_d[c]          = kev_q[c];
+      res_done_d[c]     = res_done_q[c];
+      flags_d[c]        = flags_q[c];
+      nonfinite_in_d[c] = nonfinite_in_q[c];
+      if (ctx_done[c]) cst_d[c] = CtxOut;
+      if (out_free && out_ctx == CtxBits'(c)) cst_d[c] = CtxFree;
+      if (ld_hdr && ld_ctx == CtxBits'(c)) begin
+        cst_d[c]          = CtxLoad;
+        kev_d[c]          = 6'd0;
+        res_done_d[c]     = 1'b0;
+        flags_d[c]        = '0;
+        nonfinite_in_d[c] = 1'b0;
+      end
+      if (ld_end && ld_ctx == CtxBits'(c)) cst_d[c] = (ld_reject != 4'd0) ? CtxOut : CtxElim;
+      if (ld_val_we && ld_nonfinite && ld_ctx == CtxBits'(c)) nonfinite_in_d[c] = 1'b1;
+      if ((ev_pub || ev_res) && ev_out_ctx == CtxBits'(c)) begin
+        flags_d[c] = flags_d[c] | ev_out_flags;
+        if (ev_pub) kev_d[c] = kev_q[c] + 6'd1;
+        if (ev_res) res_done_d[c] = 1'b1;
+      end
+      for (int u = 0; u < NU; u++) begin
+        if (u_done[u] && u_done_ctx[u] == CtxBits'(c)) flags_d[c] = flags_d[c] | u_done_flags[u];
+      end
+    end
+  end
+
+  // Per column: jobs, their completion, skips, loads.
+  always_comb begin
+    for (int c = 0; c < Contexts; c++) begin
+      for (int j = 0; j < MaxCols; j++) begin
+        logic [5:0]  k;
+        logic        sv, skip, sn;
+        logic [63:0] ss;
+        k    = applied_q[c*MaxCols + j];
+        // The slot of the column's next reflection.
+        sv   = k[0] ? (sl_valid_q[c*2+1] && sl_k_q[c*2+1] == k) : (sl_valid_q[c*2] && sl_k_q[c*2] == k);
+        sn   = k[0] ? sl_null_q[c*2+1] : sl_null_q[c*2];
+        ss   = k[0] ? sl_s_q[c*2+1] : sl_s_q[c*2];
+        skip = cst_q[c] == CtxElim && 6'(j) < cols_of[c] && 6'(j) > k && sv &&
+               !busy_q[c*MaxCols + j] && (sn || !has_term(ss, pat_q[c*MaxCols + j]));
+        pat_d[c*MaxCols + j]     = pat_q[c*MaxCols + j];
+        applied_d[c*MaxCols + j] = k;
+        busy_d[c*MaxCols + j]    = busy_q[c*MaxCols + j];
+        if (skip) applied_d[c*MaxCols + j] = k + 6'd1;
+        if (job_valid[j % NU] && job_ctx[j % NU] == CtxBits'(c) && u_pick[j % NU][j / NU])
+          busy_d[c*MaxCols + j] = 1'b1;
+        if (u_done[j % NU] && u_done_ctx[j % NU] == CtxBits'(c) && u_done_cols[j % NU][j / NU]) begin
+          applied_d[c*MaxCols + j] = k + 6'd1;
+          busy_d[c*MaxCols + j]    = 1'b0;
+          pat_d[c*MaxCols + j]     = pat_q[c*MaxCols + j] | u_done_s[j % NU];
+        end
+        if (ld_hdr && ld_ctx == CtxBits'(c)) begin
+          applied_d[c*MaxCols + j] = 6'd0;
+          busy_d[c*MaxCols + j]    = 1'b0;
+        end
+        if (ld_pat_we && ld_ctx == CtxBits'(c) && ld_col == 6'(j)) pat_d[c*MaxCols + j] = ld_pat;
+      end
+    end
+  end
+
+  // Reflection slots: published by the Evaluate unit, retired once every later column
+  // has taken the reflection.
+  always_comb begin
+    for (int c = 0; c < Contexts; c++) begin
+      for (int s = 0; s < 2; s++) begin
+        logic taken;
+        logic [5:0] cols;
+        cols  = cols_of[c];
+        taken = 1'b1;
+        for (int j = 0; j < MaxCols; j++) begin
+          if (6'(j) < cols && 6'(j) > sl_k_q[c*2+s] && applied_q[c*MaxCols + j] <= sl_k_q[c*2+s])
+            taken = 1'b0;
+        end
+        sl_valid_d[c*2+s] = sl_valid_q[c*2+s] && !taken;
+        if (ev_pub && ev_out_ctx == CtxBits'(c) && ev_out_slot == s[0]) sl_valid_d[c*2+s] = 1'b1;
+        if (ld_hdr && ld_ctx == CtxBits'(c)) sl_valid_d[c*2+s] = 1'b0;
+      end
+    end
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      for (int c = 0; c < Contexts; c++) begin
+        cst_q[c]      <= CtxFree;
+        kev_q[c]      <= '0;
+        res_done_q[c] <= 1'b0;
+      end
+      for (int e = 0; e < NEntries; e++) begin
+        applied_q[e] <= '0;
+        busy_q[e]    <= 1'b0;
+      end
+      for (int s = 0; s < Contexts * 2; s++) sl_valid_q[s] <= 1'b0;
+      cycles_q    <= '0;
+      blocks_q    <= '0;
+      lane_busy_q <= '0;
+    end else begin
+      for (int c = 0; c < Contexts; c++) begin
+        cst_q[c]      <= cst_d[c];
+        kev_q[c]      <= kev_d[c];
+        res_done_q[c] <= res_done_d[c];
+      end
+      for (int e = 0; e < NEntries; e++) begin
+        applied_q[e] <= applied_d[e];
+        busy_q[e]    <= busy_d[e];
+      end
+      for (int s = 0; s < Contexts * 2; s++) sl_valid_q[s] <= sl_valid_d[s];
+      cycles_q <= cycles_q + 32'd1;
+      if (out_free) blocks_q <= blocks_q + 32'd1;
+      lane_busy_q <= lane_busy_q + busy_lane_sum;
+    end
+  end
+
+  logic [31:0] busy_lane_sum;
+  always_comb begin
+    busy_lane_sum = '0;
+    for (int u = 0; u < NU; u++) busy_lane_sum = busy_lane_sum + 32'(u_busy_lanes[u]);
+  end
+
+  // Context fields that a new header resets (flags and status need no reset of their
+  // own: the header initializes them before the context is used).
+  always_ff @(posedge clk_i) begin
+    for (int c = 0; c < Contexts; c++) begin
+      flags_q[c]        <= flags_d[c];
+      nonfinite_in_q[c] <= nonfinite_in_d[c];
+      if (ld_hdr && ld_ctx == CtxBits'(c)) begin
+        hdr_q[c]       <= ld_hdr_word;
+        start_q[c]     <= cycles_q;
+        first_def_q[c] <= 8'hFF;
+        ndef_q[c]      <= 8'd0;
+        reject_q[c]    <= 4'd0;
+      end
+      if (ld_end && ld_ctx == CtxBits'(c)) begin
+        reject_q[c] <= ld_reject;
+        lat_q[c]    <= cycles_q - start_q[c];
+      end
+      if (ctx_done[c]) lat_q[c] <= cycles_q - start_q[c];
+      if (ev_pub && ev_out_ctx == CtxBits'(c) && ev_out_null) begin
+        ndef_q[c] <= ndef_q[c] + 8'd1;
+        if (first_def_q[c] == 8'hFF) first_def_q[c] <= {2'd0, ev_out_k};
+      end
+      if (ev_res && ev_out_ctx == CtxBits'(c)) residual_q[c] <= ev_out_alpha;
+    end
+    for (int e = 0; e < NEntries; e++) pat_q[e] <= pat_d[e];
+    if (ev_pub) begin
+      alpha_q[32'(ev_out_ctx)*MaxCols + 32'(ev_out_k[ColBits-1:0])] <= ev_out_alpha;
+      sl_k_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)]    <= ev_out_k;
+      sl_s_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)]    <= ev_out_s;
+      sl_beta_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)] <= ev_out_beta;
+      sl_null_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)] <= ev_out_null;
+    end
+  end
+
+  always_comb begin
+    done_o     = ctx_done != '0;
+    done_tag_o = '0;
+    for (int c = Contexts - 1; c >= 0; c--) begin
+      if (ctx_done[c]) done_tag_o = hdr_q[c][31:24];
+    end
+  end
+
+  assign cycles_o    = cycles_q;
+  assign blocks_o    = blocks_q;
+  assign lane_busy_o = lane_busy_q;
+
+  logic late_mutant;  // the assertion below knows about the mutant that breaks it
+`ifdef FGA_MUTANTS
+  int unsigned mutant;
+  initial begin
+    if (!$value$plusargs("fga_mutant=%d", mutant)) mutant = fga_pkg::MUT_NONE;
+  end
+  assign late_mutant = (mutant == fga_pkg::MUT_QR_LATE);
+`else
+  assign late_mutant = 1'b0;
+`endif
+
+`ifndef YOSYS
+  // A job takes only columns that have exactly its reflection's count applied, from a
+  // published slot, and are in no other job: an Update unit never reads a column
+  // before its reflection is known, and never two units one column.
+  logic [Contexts-1:0]   in_elim, in_load;
+  logic [Contexts*2-1:0] slot_valid;
+  always_comb begin
+    for (int c = 0; c < Contexts; c++) begin
+      in_elim[c]        = cst_q[c] == CtxElim;
+      in_load[c]        = cst_q[c] == CtxLoad;
+      slot_valid[c*2]   = sl_valid_q[c*2];
+      slot_valid[c*2+1] = sl_valid_q[c*2+1];
+    end
+  end
+  for (genvar u = 0; u < NU; u++) begin : g_job_checks
+    // A bit select indexed by an array element stops Verilator 5.006 (internal error).
+    logic [CtxBits-1:0] jc;
+    logic               js, jv, slot_ok;
+    assign jc      = job_ctx[u];
+    assign js      = job_slot[u];
+    assign jv      = job_valid[u];
+    assign slot_ok = slot_valid[{jc, js}] && in_elim[jc];
+    assert property (@(posedge clk_i) disable iff (!rst_ni) jv |-> slot_ok);
+  end
+  // A busy column moves only when its job ends, and never takes a reflection that has
+  // not been published (SVA over these arrays stops Verilator 5.006: immediate asserts).
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+    end else begin
+      for (int c = 0; c < Contexts; c++) begin
+        for (int j = 0; j < MaxCols; j++) begin
+          if (busy_q[c*MaxCols + j])
+            assert (!busy_d[c*MaxCols + j] || applied_d[c*MaxCols + j] == applied_q[c*MaxCols + j]);
+          if (cst_q[c] == CtxElim && 6'(j) < cols_of[c])
+            assert (applied_q[c*MaxCols + j] <= kev_q[c]);
+        end
+      end
+    end
+  end
+  // The loader writes only a context it is loading; the Update units only contexts
+  // being eliminated (no two contexts write one bank entry).
+  assert property (@(posedge clk_i) disable iff (!rst_ni)
+                   (ld_val_we || ld_pat_we) |-> in_load[ld_ctx]);
+  for (genvar u = 0; u < NU; u++) begin : g_wr_checks
+    logic               we;
+    logic [CtxBits-1:0] wctx;
+    assign we   = unit_wr_en[u] != '0;
+    assign wctx = unit_wr_addr[u][AddrBits-1:6];
+    assert property (@(posedge clk_i) disable iff (!rst_ni) we |-> in_elim[wctx]);
+  end
+  // A loaded value never meets an Update unit's write in its bank.
+  assert property (@(posedge clk_i) disable iff (!rst_ni)
+                   ld_val_we |-> !bank_unit_we[ld_col[ColBits-1:0]]);
+  // The Evaluate unit reads only a column whose updates have all landed.
+  logic ev_col_busy;
+  assign ev_col_busy = busy_q[32'(ev_ctx)*MaxCols + 32'(ev_col)];
+  assert property (@(posedge clk_i) disable iff (!rst_ni)
+                   (ev_start && !ev_residual) |->
+                   (!ev_col_busy || late_mutant));
+`endif
+
+endmodule

@@ -1,0 +1,234 @@
+// fga_qr_lane: one multiply-add lane of the QR engine (docs/architecture.md, "QR engine").
+//
+// A multiply (fga_fp_mul) and an add (fga_fp_add) with the eight partial sums of the
+// column the lane is working on. Operations arrive from the owner's issue register
+// (fga_qr_update or fga_qr_evaluate), which also keeps them apart in time: the lane
+// asserts what it relies on and schedules nothing itself.
+//
+//   LaneInit  every partial := -0
+//   LaneDot   partial[q] := partial[q] + (present ? a * b : -0)      (multiply, then add)
+//   LaneTree  partial[dst] := partial[qa] + partial[qb]
+//   LaneMul   result := a * b (to_t: also the lane's scale t := result)
+//   LaneAdd   result := a + b, or a - b with sub
+//   LaneUpd   write row: b - t * a                                   (multiply, then subtract)
+//
+// An absent partial or term enters the add as -0. x + (-0) is exactly x for every x
+// (also +0, -0, infinities and the canonical NaN) and raises no flag, so the lane always
+// adds and still follows the "absent passes through" rule of docs/arithmetic-order.md.
+// The flags of a multiply whose term is absent are dropped: the model never forms it.
+module fga_qr_lane #(
+  parameter int unsigned ResIdWidth = 2
+) (
+  input  logic                  clk_i,
+  input  logic                  rst_ni,
+  input  logic                  op_valid_i,
+  input  fga_pkg::lane_op_e     op_i,
+  input  logic [31:0]           a_i,
+  input  logic [31:0]           b_i,
+  input  logic                  present_i,  // LaneDot: the term exists
+  input  logic                  sub_i,      // LaneAdd: a - b
+  input  logic                  to_t_i,     // LaneMul: load the scale t with the result
+  input  logic [2:0]            q_i,        // LaneDot: partial; LaneTree: destination
+  input  logic [2:0]            qa_i,       // LaneTree sources
+  input  logic [2:0]            qb_i,
+  input  logic [5:0]            row_i,      // LaneUpd: row written
+  input  logic [ResIdWidth-1:0] res_id_i,   // LaneMul, LaneAdd: returned with the result
+  input  logic                  flags_clear_i,
+  output logic                  res_valid_o,
+  output logic [ResIdWidth-1:0] res_id_o,
+  output logic [31:0]           res_o,
+  output logic                  wr_valid_o,
+  output logic [5:0]            wr_row_o,
+  output logic [31:0]           wr_data_o,
+  output logic [31:0]           acc0_o,     // partial 0: the reduction's result after the tree
+  output fga_pkg::fp_status_t   flags_o,    // sticky since flags_clear_i
+  output logic                  idle_o      // no operation in flight
+);
+
+  localparam int unsigned MulTagW = 2 + 3 + 1 + 1 + 6 + 32 + ResIdWidth;
+  localparam int unsigned AddTagW = 2 + 3 + 6 + ResIdWidth;
+
+  // What a product is for, and what a sum is for.
+  localparam logic [1:0] KindAcc = 2'd0;  // into a partial
+  localparam logic [1:0] KindRes = 2'd1;  // to res_o
+  localparam logic [1:0] KindUpd = 2'd2;  // to wr_*
+
+  logic [31:0] acc_q [8];
+  logic [31:0] t_q;
+  fga_pkg::fp_status_t flags_q, flags_d;
+  logic [4:0]  inflight_q, inflight_d;
+
+  // ---------------------------------------------------------------------------
+  // Multiply
+  // ---------------------------------------------------------------------------
+  typedef struct packed {
+    logic [1:0]            kind;
+    logic [2:0]            q;
+    logic                  present;
+    logic                  to_t;
+    logic [5:0]            row;
+    logic [31:0]           y;    // LaneUpd: the old value, subtracted from after the multiply
+    logic [ResIdWidth-1:0] res_id;
+  } mul_tag_t;
+
+  logic        mul_in_valid, mul_out_valid;
+  logic [31:0] mul_a, mul_b, mul_result;
+  mul_tag_t    mul_tag_in, mul_tag_out;
+  fga_pkg::fp_status_t mul_status;
+
+  always_comb begin
+    mul_in_valid       = op_valid_i && (op_i == fga_pkg::LaneDot || op_i == fga_pkg::LaneMul ||
+                                        op_i == fga_pkg::LaneUpd);
+    mul_a              = (op_i == fga_pkg::LaneUpd) ? t_q : a_i;
+    mul_b              = (op_i == fga_pkg::LaneUpd) ? a_i : b_i;
+    mul_tag_in.kind    = (op_i == fga_pkg::LaneDot) ? KindAcc :
+                         (op_i == fga_pkg::LaneUpd) ? KindUpd : KindRes;
+    mul_tag_in.q       = q_i;
+    mul_tag_in.present = present_i || op_i != fga_pkg::LaneDot;
+    mul_tag_in.to_t    = to_t_i;
+    mul_tag_in.row     = row_i;
+    mul_tag_in.y       = b_i;
+    mul_tag_in.res_id  = res_id_i;
+  end
+
+  fga_fp_mul #(
+    .Depth   (fga_pkg::QR_MUL_LAT),
+    .TagWidth(MulTagW)
+  ) u_mul (
+    .clk_i      (clk_i),
+    .rst_ni     (rst_ni),
+    .en_i       (1'b1),
+    .in_valid_i (mul_in_valid),
+    .a_i        (mul_a),
+    .b_i        (mul_b),
+    .tag_i      (mul_tag_in),
+    .out_valid_o(mul_out_valid),
+    .result_o   (mul_result),
+    .status_o   (mul_status),
+    .tag_o      (mul_tag_out)
+  );
+
+  // ---------------------------------------------------------------------------
+  // Add: fed by the multiply (LaneDot, LaneUpd) or directly (LaneTree, LaneAdd)
+  // ---------------------------------------------------------------------------
+  typedef struct packed {
+    logic [1:0]            kind;
+    logic [2:0]            dst;
+    logic [5:0]            row;
+    logic [ResIdWidth-1:0] res_id;
+  } add_tag_t;
+
+  logic        direct_add, from_mul;
+  logic        add_in_valid, add_sub, add_out_valid;
+  logic [31:0] add_a, add_b, add_result;
+  add_tag_t    add_tag_in, add_tag_out;
+  fga_pkg::fp_status_t add_status;
+
+  always_comb begin
+    direct_add = op_valid_i && (op_i == fga_pkg::LaneTree || op_i == fga_pkg::LaneAdd);
+    from_mul   = mul_out_valid && mul_tag_out.kind != KindRes;
+    add_in_valid = direct_add || from_mul;
+    add_tag_in.row    = mul_tag_out.row;
+    add_tag_in.res_id = res_id_i;
+    if (from_mul) begin
+      add_tag_in.kind = mul_tag_out.kind;
+      add_tag_in.dst  = mul_tag_out.q;
+      if (mul_tag_out.kind == KindUpd) begin
+        add_a   = mul_tag_out.y;
+        add_b   = mul_result;
+        add_sub = 1'b1;
+      end else begin
+        add_a   = acc_q[mul_tag_out.q];
+        add_b   = mul_tag_out.present ? mul_result : fga_pkg::FP_NEG_ZERO;
+        add_sub = 1'b0;
+      end
+    end else if (op_i == fga_pkg::LaneTree) begin
+      add_tag_in.kind = KindAcc;
+      add_tag_in.dst  = q_i;
+      add_a           = acc_q[qa_i];
+      add_b           = acc_q[qb_i];
+      add_sub         = 1'b0;
+    end else begin
+      add_tag_in.kind = KindRes;
+      add_tag_in.dst  = q_i;
+      add_a           = a_i;
+      add_b           = b_i;
+      add_sub         = sub_i;
+    end
+  end
+
+  fga_fp_add #(
+    .Depth   (fga_pkg::QR_ADD_LAT),
+    .TagWidth(AddTagW)
+  ) u_add (
+    .clk_i      (clk_i),
+    .rst_ni     (rst_ni),
+    .en_i       (1'b1),
+    .in_valid_i (add_in_valid),
+    .a_i        (add_a),
+    .b_i        (add_b),
+    .sub_i      (add_sub),
+    .tag_i      (add_tag_in),
+    .out_valid_o(add_out_valid),
+    .result_o   (add_result),
+    .status_o   (add_status),
+    .tag_o      (add_tag_out)
+  );
+
+  // ---------------------------------------------------------------------------
+  // Results, partials, flags
+  // ---------------------------------------------------------------------------
+  logic mul_res, add_res;
+  assign mul_res = mul_out_valid && mul_tag_out.kind == KindRes;
+  assign add_res = add_out_valid && add_tag_out.kind == KindRes;
+
+  assign res_valid_o = mul_res || add_res;
+  assign res_id_o    = add_res ? add_tag_out.res_id : mul_tag_out.res_id;
+  assign res_o       = add_res ? add_result : mul_result;
+  assign wr_valid_o  = add_out_valid && add_tag_out.kind == KindUpd;
+  assign wr_row_o    = add_tag_out.row;
+  assign wr_data_o   = add_result;
+  assign acc0_o      = acc_q[0];
+  assign flags_o     = flags_q;
+  assign idle_o      = (inflight_q == 5'd0);
+
+  always_comb begin
+    flags_d = flags_clear_i ? '0 : flags_q;
+    if (mul_out_valid && mul_tag_out.present) flags_d = flags_d | mul_status;
+    if (add_out_valid) flags_d = flags_d | add_status;
+    // An operation enters at the multiply or the add and leaves at res, wr or a partial.
+    inflight_d = inflight_q + {4'd0, mul_in_valid || direct_add}
+                            - {4'd0, mul_res} - {4'd0, add_out_valid};
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      flags_q    <= '0;
+      inflight_q <= '0;
+    end else begin
+      flags_q    <= flags_d;
+      inflight_q <= inflight_d;
+    end
+  end
+
+  // Wide datapath registers: not reset (the benches start them random).
+  always_ff @(posedge clk_i) begin
+    if (op_valid_i && op_i == fga_pkg::LaneInit) begin
+      for (int i = 0; i < 8; i++) acc_q[i] <= fga_pkg::FP_NEG_ZERO;
+    end else if (add_out_valid && add_tag_out.kind == KindAcc) begin
+      acc_q[add_tag_out.dst] <= add_result;
+    end
+    if (mul_res && mul_tag_out.to_t) t_q <= mul_result;
+  end
+
+`ifndef YOSYS
+  // The owners keep the two ways into the add, and the two ways out to res, apart.
+  assert property (@(posedge clk_i) disable iff (!rst_ni) !(direct_add && from_mul));
+  assert property (@(posedge clk_i) disable iff (!rst_ni) !(mul_res && add_res));
+  assert property (@(posedge clk_i) disable iff (!rst_ni)
+                   !(op_valid_i && op_i == fga_pkg::LaneInit && add_out_valid &&
+                     add_tag_out.kind == KindAcc));
+  assert property (@(posedge clk_i) disable iff (!rst_ni) inflight_q < 5'd24);
+`endif
+
+endmodule
