@@ -12,8 +12,8 @@ PY          ?= python3
 DATASET     ?= walking
 TEST        ?=
 
-.PHONY: help deps configure build test test-long lint yosys-smoke sim waves synth bench demo \
-        report model plots clean
+.PHONY: help deps configure build test test-long lint yosys-smoke sim waves synth bench bench-qr \
+        demo report model plots clean
 
 help: ## this list
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 14
@@ -47,17 +47,17 @@ yosys-smoke: deps ## Yosys elaboration check (hierarchy, proc, check -assert) of
 	done
 
 test: lint yosys-smoke build ## everything CI runs: lint, Yosys smoke, all tests
-	@rm -rf $(RESULTS)/fp_verify
+	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify
 	cd $(BUILD) && ctest -j$(JOBS) --output-on-failure
 	$(PY) scripts/results.py merge-fp $(RESULTS)
 
-test-long: build ## the FP unit benches with 100x more vectors
-	@rm -rf $(RESULTS)/fp_verify
-	cd $(BUILD) && FGA_SCALE=100 ctest -j$(JOBS) -L fp --output-on-failure
+test-long: build ## the FP unit and QR engine benches with 100x more vectors
+	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify
+	cd $(BUILD) && FGA_SCALE=100 ctest -j$(JOBS) -L "fp|qr" --output-on-failure
 	$(PY) scripts/results.py merge-fp $(RESULTS)
 
 sim: build ## the RTL regression (list in sim/regress.list)
-	@rm -rf $(RESULTS)/fp_verify
+	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify
 	cd $(BUILD) && ctest -j$(JOBS) --output-on-failure -R "$$(paste -sd'|' ../sim/regress.list)"
 	$(PY) scripts/results.py merge-fp $(RESULTS)
 
@@ -79,6 +79,11 @@ bench: build ## benchmarks: FP unit throughput, the model per profile, the GTSAM
 	    --keyframes 30 --out $(RESULTS); rc=$$?; \
 	  [ $$rc = 0 ] || [ $$rc = 77 ] || exit $$rc; \
 	done
+
+bench-qr: configure ## QR engine sweep (NU x lanes x blocks in flight): qr_engine.json and .png
+	cmake --build $(BUILD) -j$(JOBS) --target bench_fga_qr_sweep
+	$(BUILD)/bin/bench_fga_qr_sweep --out $(RESULTS)/qr_engine.json
+	$(PY) scripts/plot_qr.py --results $(RESULTS)
 
 model: configure ## build the golden model's CLI build/bin/fga-model
 	cmake --build $(BUILD) -j$(JOBS) --target fga-model

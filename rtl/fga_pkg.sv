@@ -89,6 +89,23 @@ package fga_pkg;
     LaneUpd  = 3'd6   // write row: b - t * a (t: the lane's scale register)
   } lane_op_e;
 
+  // Step 0..6 of the reduction tree (docs/arithmetic-order.md): {a, b} for P_a := P_a + P_b,
+  // in the order (0,1) (2,3) (4,5) (6,7) (0,2) (4,6) (0,4). With swap (the mutant
+  // MUT_QR_SWAP_PAIR) level 2 pairs (0,4) (2,6) and level 3 adds (0,2).
+  function automatic logic [5:0] tree_step(input logic [2:0] step, input logic swap);
+    logic [2:0] a, b;
+    unique case (step)
+      3'd0: begin a = 3'd0; b = 3'd1; end
+      3'd1: begin a = 3'd2; b = 3'd3; end
+      3'd2: begin a = 3'd4; b = 3'd5; end
+      3'd3: begin a = 3'd6; b = 3'd7; end
+      3'd4: begin a = 3'd0; b = swap ? 3'd4 : 3'd2; end
+      3'd5: begin a = swap ? 3'd2 : 3'd4; b = 3'd6; end
+      default: begin a = 3'd0; b = swap ? 3'd2 : 3'd4; end
+    endcase
+    tree_step = {a, b};
+  endfunction
+
   // Position of the lowest set bit of a row mask (all zeros: 63). A balanced
   // tree of 2:1 selections, six levels for 64 rows.
   // The top bit of the last level only matters when the mask is empty.

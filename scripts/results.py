@@ -96,6 +96,31 @@ def report(results, doc):
                             "logic levels"],
                            [[m["name"], m["config"], m["lut"], m["ff"], m["dsp"], m["bram"],
                              m["carry4"], m["logic_levels"]] for m in mods]), ""]
+    qv = os.path.join(results, "qr_verify.json")
+    if os.path.exists(qv):
+        q = json.load(open(qv))
+        parts += ["## QR engine: verification (`make test`, `tb_fga_qr_engine`)", "",
+                  "Every output word of every block compared bit for bit with the FP32 "
+                  "model (`qrBlockEngineFp32`); the words compared are counted against the "
+                  "number expected.", "",
+                  md_table(["key", "value"], [[k, json.dumps(v)] for k, v in sorted(q.items())]),
+                  ""]
+    qe = os.path.join(results, "qr_engine.json")
+    if os.path.exists(qe):
+        cfgs = json.load(open(qe))["configs"]
+        parts += ["## QR engine: cycles (`make bench-qr`)", "",
+                  "cycles = cycles per block from the engine's own counter (total / blocks); "
+                  "lower bound = Update multiply-adds after zero skipping / (NU x lanes); "
+                  "utilization = lower bound / cycles. Plot: `build/results/qr_engine.png`.",
+                  "",
+                  md_table(["nu", "lanes", "contexts", "groups", "in flight", "block",
+                            "elim", "cycles", "lower bound", "utilization", "blocks",
+                            "mismatches", "default"],
+                           [[c["nu"], c["lanes"], c["contexts"], c.get("groups", 1),
+                             c["blocks_in_flight"], "%dx%d" % (c["rows"], c["cols"]), c["elim"],
+                             "%.0f" % c["cycles"], "%.0f" % c["lower_bound_cycles"],
+                             "%.2f" % c["utilization"], c["vectors"], c["mismatches"],
+                             "yes" if c["default"] else ""] for c in cfgs]), ""]
     models = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(results, "model_*.json")))]
     if models:
         parts += ["## Golden model, LM fixed-lag smoother (`make bench`, or "

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# make synth: Yosys synth_xilinx (xc7) of each FP unit at its default configuration.
-# Writes RESULTS/synth/<module>.{log,stat.json} and RESULTS/synth.json.
+# make synth: Yosys synth_xilinx (xc7) of each FP unit at its default configuration and
+# of the QR engine at the configurations in QR_CONFIGS.
+# Writes RESULTS/synth/<module>[_<config>].{log,stat.json} and RESULTS/synth.json.
 #   synth/synth.sh RESULTS_DIR
+# UNITS (default: the four FP units) and QR_CONFIGS (default below; "" skips the engine,
+# whose default configuration takes Yosys the better part of an hour) select what runs.
 # Logic levels: cells (LUT, MUXF7/8, CARRY4) on the longest path between flip-flops
 # or ports, from `ltp -noff` after deleting flip-flops and DSP/RAM blocks (ltp does
 # not treat FDRE as a flip-flop, so registers must go first).
@@ -31,6 +34,24 @@ for unit in ${UNITS:-fga_fp_add fga_fp_mul fga_fp_div fga_fp_sqrt}; do
   levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
   rows+=("$unit|Depth=$depth (default)|$out/$unit.stat.json|$levels")
 done
+# The QR engine: "name:param=value,param=value" ("default" = the RTL's defaults).
+qr_srcs="rtl/fga_pkg.sv $(ls rtl/fp/*.sv rtl/qr/*.sv | tr '\n' ' ')"
+for cfg in ${QR_CONFIGS-small:NU=1,Lanes=2,Contexts=2 default:}; do
+  name=${cfg%%:*}
+  params=${cfg#*:}
+  chparam=""
+  [ -n "$params" ] && chparam="chparam $(echo "$params" | sed -E 's/([A-Za-z]+)=([0-9]+)/-set \1 \2/g; s/,/ /g') fga_qr_engine;"
+  log="$out/fga_qr_engine_$name.log"
+  echo "synth fga_qr_engine ($name: ${params:-RTL defaults})"
+  yosys -l "$log" -p "read_verilog -sv $qr_srcs; $chparam hierarchy -check -top fga_qr_engine; \
+    proc; check -assert; chformal -remove; \
+    synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut; \
+    tee -q -o $out/fga_qr_engine_$name.stat.json stat -json; \
+    delete t:FD* t:DSP48E1 t:RAMB18E1 t:RAMB36E1 t:RAM*; ltp -noff" >/dev/null || {
+      echo "synth.sh: yosys failed on fga_qr_engine ($name), see $log" >&2; exit 1; }
+  levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
+  rows+=("fga_qr_engine|${params:-default}|$out/fga_qr_engine_$name.stat.json|$levels")
+done
 python3 - "$results/synth.json" "${rows[@]}" <<'PY'
 import json, sys
 out, rows = sys.argv[1], sys.argv[2:]
@@ -44,6 +65,7 @@ for r in rows:
                  "ff": count("FD"), "dsp": count("DSP48"),
                  "bram": count("RAMB36") + 0.5 * count("RAMB18"),
                  "carry4": count("CARRY4"), "muxf7_f8": count("MUXF7", "MUXF8"),
+                 "lutram": count("RAM32", "RAM64", "RAM128", "RAM256"),
                  "logic_levels": int(levels) if levels else None})
 json.dump({"tool": "Yosys 0.23 synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut",
            "modules": mods}, open(out, "w"), indent=1)

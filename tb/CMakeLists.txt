@@ -103,3 +103,65 @@ add_test(NAME FpSoftfloatSecondOracle
           ${CMAKE_BINARY_DIR}/results/fp_samples)
 set_tests_properties(FpSoftfloatSecondOracle PROPERTIES LABELS "fp" SKIP_RETURN_CODE 77
   FIXTURES_REQUIRED fp_samples)
+
+# ---------------------------------------------------------------- QR engine
+# Host side (encoder, model predictions, FP64 checks) without the RTL, and its tests.
+add_library(fga_qr_tb STATIC qr/qr_stream.cpp qr/qr_blocks.cpp qr/qr_results.cpp)
+target_include_directories(fga_qr_tb PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/qr
+                           ${VERILATOR_ROOT}/include ${VERILATOR_ROOT}/include/vltstd)
+target_link_libraries(fga_qr_tb PUBLIC fga_model fga_tb_common)
+add_executable(test_qr_stream qr/test_qr_stream.cpp)
+target_link_libraries(test_qr_stream PRIVATE fga_qr_tb)
+gtest_discover_tests(test_qr_stream DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "qr")
+
+# The RTL's default of an engine parameter (a literal in fga_qr_engine.sv, or the
+# fga_pkg constant it names).
+function(fga_qr_default name out)
+  file(STRINGS ${FGA_RTL_DIR}/qr/fga_qr_engine.sv line REGEX "parameter +int +unsigned +${name} +=")
+  string(REGEX REPLACE ".*${name} += *([A-Za-z0-9_:]+).*" "\\1" value "${line}")
+  if(NOT value MATCHES "^[0-9]+$")
+    string(REGEX REPLACE ".*::" "" const "${value}")
+    file(STRINGS ${FGA_RTL_DIR}/fga_pkg.sv line REGEX "${const} += *[0-9]+")
+    string(REGEX REPLACE ".*${const} += *([0-9]+).*" "\\1" value "${line}")
+  endif()
+  if(NOT value MATCHES "^[0-9]+$")
+    message(FATAL_ERROR "no default for ${name} in fga_qr_engine.sv / fga_pkg.sv")
+  endif()
+  set(${out} ${value} PARENT_SCOPE)
+endfunction()
+
+file(GLOB FGA_RTL_QR_SRCS CONFIGURE_DEPENDS ${FGA_RTL_DIR}/qr/*.sv)
+file(GLOB FGA_RTL_FP_ALL CONFIGURE_DEPENDS ${FGA_RTL_DIR}/fp/*.sv)
+set(FGA_QR_SRCS ${FGA_RTL_DIR}/fga_pkg.sv ${FGA_RTL_FP_ALL} ${FGA_RTL_QR_SRCS})
+# --unroll-count: the engine's per-column state loops run over Contexts x MaxCols entries.
+set(FGA_QR_VERILATOR_ARGS ${FGA_VERILATOR_ARGS} --unroll-count 1024 -DFGA_MUTANTS)
+fga_qr_default(NU FGA_QR_NU)
+fga_qr_default(Lanes FGA_QR_LANES)
+fga_qr_default(Contexts FGA_QR_CONTEXTS)
+fga_qr_default(Groups FGA_QR_GROUPS)
+message(STATUS "fga_qr_engine defaults: NU ${FGA_QR_NU}, Lanes ${FGA_QR_LANES}, "
+               "Contexts ${FGA_QR_CONTEXTS}, Groups ${FGA_QR_GROUPS}")
+# fga_qr_engine_model(<exe> <prefix> [verilator args]): one Verilated engine in <exe>.
+function(fga_qr_engine_model exe prefix)
+  verilate(${exe} PREFIX ${prefix} TOP_MODULE fga_qr_engine TRACE_FST
+    SOURCES ${FGA_QR_SRCS}
+    INCLUDE_DIRS ${FGA_RTL_DIR} ${FGA_RTL_DIR}/fp ${FGA_RTL_DIR}/qr
+    VERILATOR_ARGS ${FGA_QR_VERILATOR_ARGS} ${ARGN})
+endfunction()
+set(FGA_QR_DEFS FGA_QR_NU=${FGA_QR_NU} FGA_QR_LANES=${FGA_QR_LANES}
+    FGA_QR_CONTEXTS=${FGA_QR_CONTEXTS} FGA_QR_GROUPS=${FGA_QR_GROUPS})
+
+add_executable(tb_fga_qr_engine qr/tb_fga_qr_engine.cpp)
+target_link_libraries(tb_fga_qr_engine PRIVATE fga_qr_tb)
+target_compile_definitions(tb_fga_qr_engine PRIVATE ${FGA_QR_DEFS})
+fga_qr_engine_model(tb_fga_qr_engine Vfga_qr_engine)
+gtest_discover_tests(tb_fga_qr_engine DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "qr" TIMEOUT 1800)
+
+# The sweep (make bench-qr, not make test): one model per number of Update units.
+add_executable(bench_fga_qr_sweep EXCLUDE_FROM_ALL qr/bench_fga_qr_sweep.cpp)
+target_link_libraries(bench_fga_qr_sweep PRIVATE fga_qr_tb)
+target_compile_definitions(bench_fga_qr_sweep PRIVATE ${FGA_QR_DEFS})
+foreach(nu 1 2 4 5 8)
+  fga_qr_engine_model(bench_fga_qr_sweep Vqr_sweep_nu${nu} -GNU=${nu} -GLanes=8 -GContexts=4 -GGroups=1)
+endforeach()
+fga_qr_engine_model(bench_fga_qr_sweep Vqr_sweep_nu8g2 -GNU=8 -GLanes=8 -GContexts=4 -GGroups=2)

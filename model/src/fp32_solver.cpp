@@ -303,6 +303,20 @@ __attribute__((noinline)) std::uint32_t qrBlockCoreSparse(float* block, int rows
   return status;
 }
 
+// Residual sum of squares of one eliminated block: the last column's rows nElim ..
+// rows-1 that nz marks may-be-non-zero (nz null: all), relative row index r - nElim
+// for the partials, +0 when no term. *any tells whether a term was present.
+float residualSumsqCore(const float* block, const std::uint8_t* nz, int rows, int cols, int nElim,
+                        int width, bool* any) {
+  *any = false;
+  if (!block || cols < 1 || nElim < 0 || nElim >= rows) return 0.0f;
+  const int rhs = cols - 1;
+  const float* y = block + std::size_t(rhs) * rows + nElim;
+  const std::uint8_t* ynz = nz ? nz + std::size_t(rhs) * rows + nElim : nullptr;
+  return reduceSparse(rows - nElim, width, [ynz](int r) { return !ynz || ynz[r] != 0; },
+                      [y](int r) { return mul(y[r], y[r]); }, any);
+}
+
 // Back substitution of one conditional (row-major R, T), order of
 // docs/arithmetic-order.md; returns status bits.
 __attribute__((noinline)) std::uint32_t backSubstituteCore(const Fp32Conditional& c, const float* other,
@@ -353,6 +367,32 @@ std::uint32_t qrBlockFp32(float* block, int rows, int cols, int nElim, const Fp3
   } else {
     out.status = qrBlockCore(block, rows, cols, nElim, width, out);
   }
+  out.flags = scope.finish();
+  return out.status;
+}
+
+float residualSumsqFp32(const float* block, const std::uint8_t* pattern, int rows, int cols, int nElim,
+                        const Fp32Order& order) {
+  bool any = false;
+  return residualSumsqCore(block, pattern, rows, cols, nElim, checkedWidth(order), &any);
+}
+
+std::uint32_t qrBlockEngineFp32(float* block, int rows, int cols, int nElim, const Fp32Order& order,
+                                QrBlockStatus* st, std::uint8_t* pattern, float* residual) {
+  QrBlockStatus local;
+  QrBlockStatus& out = st ? *st : local;
+  const int width = checkedWidth(order);
+  // One flag scope over the elimination and the residual: qrBlockFp32's own scope
+  // hands its flags on to this one.
+  FlagScope scope;
+  qrBlockFp32(block, rows, cols, nElim, order, &out, pattern);
+  float res = 0.0f;
+  if (!(out.status & kFp32BadShape)) {
+    bool any = false;
+    res = residualSumsqCore(block, order.skip_structural_zeros ? pattern : nullptr, rows, cols, nElim,
+                            width, &any);
+  }
+  if (residual) *residual = res;
   out.flags = scope.finish();
   return out.status;
 }
@@ -514,19 +554,10 @@ void stepFp32(const std::vector<RowSourceF>& parts, bool hasOther, int width, bo
   }
   const int resRows = rows - nElim;
   sol.residual_rows[j] = std::max(0, resRows);
-  if (resRows > 0 && !skip)
-    sol.residual_sumsq[j] = reduce(resRows, width, [&at, nElim, rhs](int r) {
-      const float x = at(nElim + r, rhs);
-      return mul(x, x);
-    });
-  if (resRows > 0 && skip) {
+  if (resRows > 0) {
     bool any = false;
-    sol.residual_sumsq[j] = reduceSparse(resRows, width, [&nzAt, nElim, rhs](int r) { return nzAt(nElim + r, rhs) != 0; },
-                                         [&at, nElim, rhs](int r) {
-                                           const float x = at(nElim + r, rhs);
-                                           return mul(x, x);
-                                         },
-                                         &any);
+    sol.residual_sumsq[j] = residualSumsqCore(block.data(), skip ? nz.data() : nullptr, rows, cols, nElim,
+                                              width, &any);
     if (!any) sol.residual_rows[j] = 0;  // no present residual entry: skipped in the total
   }
 }

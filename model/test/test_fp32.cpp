@@ -593,6 +593,96 @@ TEST(Fp32Chain, TimingPerThirtyKeyframeWindow) {
             << std::chrono::duration<double, std::micro>(t1 - t0).count() / reps << "\n";
 }
 
+TEST(Fp32Engine, ResidualSumsqIsTheChainSolversReduction) {
+  // Every traced block through qrBlockEngineFp32 gives the traced output, status and
+  // the chain's per-block residual sum of squares, bit for bit, in both modes.
+  for (int mode = 0; mode < 2; ++mode) {
+    Fp32Order order;
+    order.skip_structural_zeros = mode == 1;
+    for (std::uint64_t seed : {3u, 4u}) {
+      RandomWindowOptions o;
+      o.keyframes = 6;
+      o.seed = seed;
+      o.gps_every = 2;
+      o.lambda = seed == 4 ? 0.3 : 0.0;
+      const LinearWindow w = makeRandomWindow(o);
+      std::vector<Fp32BlockTrace> trace;
+      const Fp32Solution s = solveChainFp32(w, order, &trace);
+      ASSERT_EQ(trace.size(), std::size_t(w.keyframes));
+      int withResidual = 0;
+      for (const Fp32BlockTrace& t : trace) {
+        std::vector<float> blk = t.input;
+        std::vector<std::uint8_t> pattern = t.pattern;
+        QrBlockStatus st;
+        float residual = -1.0f;
+        EXPECT_EQ(qrBlockEngineFp32(blk.data(), t.rows, t.cols, t.n_elim, order, &st,
+                                    pattern.empty() ? nullptr : pattern.data(), &residual),
+                  t.status);
+        for (std::size_t i = 0; i < blk.size(); ++i) ASSERT_EQ(bits(blk[i]), bits(t.output[i])) << i;
+        EXPECT_EQ(bits(residual), bits(s.residual_sumsq[t.var])) << "block " << t.var;
+        if (t.rows > t.n_elim) ++withResidual;
+        // The same value from the public reduction on the output and its pattern.
+        EXPECT_EQ(bits(residualSumsqFp32(blk.data(), pattern.empty() ? nullptr : pattern.data(), t.rows,
+                                         t.cols, t.n_elim, order)),
+                  bits(residual));
+      }
+      EXPECT_GT(withResidual, 0);
+    }
+  }
+}
+
+TEST(Fp32Engine, ResidualSumsqSkipsAbsentRowsOnly) {
+  // Squares are >= +0, so absent terms give the same sum as +0 entries (only the
+  // all-absent case is special: +0); relative row index r - nElim picks the partial.
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n01(0.0f, 1.0f);
+  const int rows = 23, cols = 4;
+  for (int nElim : {0, 3, 4}) {
+    std::vector<float> blk(std::size_t(rows) * cols);
+    std::vector<std::uint8_t> pattern(blk.size(), 1);
+    for (float& x : blk) x = n01(rng);
+    std::vector<float> col(rows - nElim);
+    for (int r = nElim; r < rows; ++r) {
+      if ((r * 7) % 5 == 0) pattern[std::size_t(cols - 1) * rows + r] = 0;
+      col[r - nElim] = pattern[std::size_t(cols - 1) * rows + r] ? blk[std::size_t(cols - 1) * rows + r] : 0.0f;
+    }
+    EXPECT_EQ(bits(residualSumsqFp32(blk.data(), pattern.data(), rows, cols, nElim)),
+              bits(sumSquaresFp32(col.data(), int(col.size()))));
+    EXPECT_EQ(bits(residualSumsqFp32(blk.data(), nullptr, rows, cols, nElim)),
+              bits(sumSquaresFp32(blk.data() + std::size_t(cols - 1) * rows + nElim, rows - nElim)));
+    EXPECT_EQ(bits(referenceDot(col, col, 8)), bits(sumSquaresFp32(col.data(), int(col.size()))));
+  }
+  // No residual row, or none marked: +0.
+  std::vector<float> blk(6, -1.0f);
+  EXPECT_EQ(bits(residualSumsqFp32(blk.data(), nullptr, 3, 2, 3)), 0u);
+  std::vector<std::uint8_t> none(6, 0);
+  EXPECT_EQ(bits(residualSumsqFp32(blk.data(), none.data(), 3, 2, 1)), 0u);
+}
+
+TEST(Fp32Engine, OneFlagScopeCoversTheResidual) {
+  // The elimination is exact (s = 1, beta = 1/2, w = +0); only the residual's
+  // squares overflow: qrBlockFp32 reports no flag, qrBlockEngineFp32 overflow and
+  // inexact (the status bits stay qrBlockFp32's: the block's entries are finite).
+  Fp32Order order;
+  order.skip_structural_zeros = true;
+  const std::vector<float> in = {1.0f, 0.0f, 0.0f, 0.0f, 2e19f, -2e19f};
+  std::vector<float> a = in, b = in;
+  QrBlockStatus sa, sb;
+  qrBlockFp32(a.data(), 3, 2, 1, order, &sa);
+  EXPECT_EQ(sa.flags & ~std::uint32_t(kFlagDenormalOperand), 0u);
+  EXPECT_EQ(sa.status, 0u);
+  float residual = 0.0f;
+  EXPECT_EQ(qrBlockEngineFp32(b.data(), 3, 2, 1, order, &sb, nullptr, &residual), 0u);
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(bits(a[i]), bits(b[i]));
+  EXPECT_EQ(bits(residual), 0x7F800000u);
+  EXPECT_EQ(sb.flags & ~std::uint32_t(kFlagDenormalOperand), std::uint32_t(kFlagOverflow | kFlagInexact));
+  EXPECT_EQ(sb.update_macs, sa.update_macs);
+  // Bad shape: nothing computed, residual +0.
+  residual = 1.0f;
+  EXPECT_EQ(qrBlockEngineFp32(b.data(), 3, 2, 4, order, &sb, nullptr, &residual), kFp32BadShape);
+  EXPECT_EQ(bits(residual), 0u);
+}
+
 TEST(Fp32Canary, MultiplyAddIsNotFused) {
   // a*b = 1 + 2^-11 + 2^-24 rounds (tie to even) to 1 + 2^-11; adding c = -(1 + 2^-11)
   // gives 0 unfused and 2^-24 fused. Shown to fail once with -mfma -ffp-contract=fast

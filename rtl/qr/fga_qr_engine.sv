@@ -21,7 +21,10 @@ module fga_qr_engine #(
   parameter int unsigned MaxCols  = 31,
   parameter int unsigned NU       = 5,
   parameter int unsigned Lanes    = 8,
-  parameter int unsigned Contexts = 4
+  parameter int unsigned Contexts = 4,
+  // Contexts c with c mod Groups = g use only the NU / Groups units of group g: blocks of
+  // different groups run side by side instead of taking turns on every unit.
+  parameter int unsigned Groups   = 1
 ) (
   input  logic          clk_i,
   input  logic          rst_ni,
@@ -35,7 +38,6 @@ module fga_qr_engine #(
   output logic          out_last_o,
   output logic          done_o,
   output logic [7:0]    done_tag_o,
-  input  logic [NU-1:0] unit_mask_i,
   input  logic [3:0]    lane_limit_i,
   output logic [31:0]   cycles_o,
   output logic [31:0]   blocks_o,
@@ -43,14 +45,16 @@ module fga_qr_engine #(
 );
 
   if (MaxRows < 1 || MaxRows > 64 || MaxCols < 2 || MaxCols > 32 || NU < 1 || NU > 8 ||
-      Lanes < 1 || Lanes > 8 || Contexts < 2 || Contexts > 8) begin : g_param_check
-    $error("fga_qr_engine: MaxRows 1..64, MaxCols 2..32, NU 1..8, Lanes 1..8, Contexts 2..8");
+      Lanes < 1 || Lanes > 8 || Contexts < 2 || Contexts > 8 || Groups < 1 ||
+      NU % Groups != 0 || Contexts % Groups != 0) begin : g_param_check
+    $error("fga_qr_engine: MaxRows 1..64, MaxCols 2..32, NU 1..8, Lanes 1..8, Contexts 2..8, Groups dividing NU and Contexts");
   end
 
   localparam int unsigned CtxBits  = $clog2(Contexts);
   localparam int unsigned ColBits  = $clog2(MaxCols);
   localparam int unsigned AddrBits = CtxBits + 6;
-  localparam int unsigned NColsMax = (MaxCols + NU - 1) / NU;  // columns of unit 0
+  localparam int unsigned UPG      = NU / Groups;                 // units per group
+  localparam int unsigned NColsMax = (MaxCols + UPG - 1) / UPG;  // columns of a group's unit 0
   localparam int unsigned LocBits  = (NColsMax > 1) ? $clog2(NColsMax) : 1;
   localparam int unsigned NEntries = Contexts * MaxCols;
 
@@ -162,57 +166,69 @@ module fga_qr_engine #(
   );
 
   // ---------------------------------------------------------------------------
-  // Column banks: column j belongs to Update unit j mod NU, at its local index j / NU
+  // Column banks: column j of a context of group g belongs to unit g * UPG + j mod UPG,
+  // at its local index j / UPG; that unit's bank holds the column for every context of
+  // the group.
   // ---------------------------------------------------------------------------
-  logic [AddrBits-1:0] unit_rd_addr [NU];
-  logic [AddrBits-1:0] unit_wr_addr [NU];
+  logic [AddrBits-1:0]    unit_rd_addr [NU];
+  logic [AddrBits-1:0]    unit_wr_addr [NU];
   logic [NColsMax*32-1:0] unit_rd_data [NU];
   logic [NColsMax*32-1:0] unit_wr_data [NU];
   logic [NColsMax-1:0]    unit_wr_en [NU];
-  logic [AddrBits-1:0] aux_addr;
-  logic [ColBits-1:0]  aux_col;
-  logic [31:0]         aux_data;
-  logic [31:0]         bank_aux_data [MaxCols];
-  logic [MaxCols-1:0]  bank_unit_we;
+  logic [AddrBits-1:0]    aux_addr;
+  logic [ColBits-1:0]     aux_col;
+  logic [31:0]            aux_data;
+  logic [31:0]            bank_aux_data [NU*NColsMax];
 
-  for (genvar j = 0; j < MaxCols; j++) begin : g_bank
-    localparam int unsigned U = j % NU;
-    localparam int unsigned I = j / NU;
-    logic                we;
-    logic [AddrBits-1:0] waddr;
-    logic [31:0]         wdata, rdata0;
-    assign bank_unit_we[j] = unit_wr_en[U][I];
-    // An Update unit's write goes first; the loader waits (ld_wr_block).
-    assign we    = bank_unit_we[j] || (ld_val_we && ld_col == 6'(j));
-    assign waddr = bank_unit_we[j] ? unit_wr_addr[U] : {ld_ctx, ld_row};
-    assign wdata = bank_unit_we[j] ? unit_wr_data[U][I*32 +: 32] : ld_val_data;
-    fga_qr_bank #(.AddrBits(AddrBits)) u_bank (
-      .clk_i   (clk_i),
-      .we_i    (we),
-      .waddr_i (waddr),
-      .wdata_i (wdata),
-      .raddr0_i(unit_rd_addr[U]),
-      .rdata0_o(rdata0),
-      .raddr1_i(aux_addr),
-      .rdata1_o(bank_aux_data[j])
-    );
-    assign unit_rd_data[U][I*32 +: 32] = rdata0;
-  end
-  // Local indices a unit has no column for (j >= MaxCols) read +0 and are never chosen.
-  for (genvar u = 0; u < NU; u++) begin : g_pad
-    for (genvar i = 0; i < NColsMax; i++) begin : g_i
-      if (u + i * NU >= MaxCols) begin : g_none
+  // The unit and local index of column col of context ctx.
+  function automatic int unsigned unit_of(input int unsigned ctx, input int unsigned col);
+    unit_of = (ctx % Groups) * UPG + col % UPG;
+  endfunction
+
+  for (genvar u = 0; u < NU; u++) begin : g_unit_banks
+    for (genvar i = 0; i < NColsMax; i++) begin : g_bank
+      localparam int unsigned Col = u % UPG + i * UPG;
+      localparam int unsigned Grp = u / UPG;
+      if (Col < MaxCols) begin : g_col
+        logic                we, ld_here;
+        logic [AddrBits-1:0] waddr;
+        logic [31:0]         wdata, rdata0;
+        // An Update unit's write goes first; the loader waits (ld_wr_block).
+        assign ld_here = ld_val_we && ld_col == 6'(Col) && 32'(ld_ctx) % Groups == Grp;
+        assign we      = unit_wr_en[u][i] || ld_here;
+        assign waddr   = unit_wr_en[u][i] ? unit_wr_addr[u] : {ld_ctx, ld_row};
+        assign wdata   = unit_wr_en[u][i] ? unit_wr_data[u][i*32 +: 32] : ld_val_data;
+        fga_qr_bank #(.AddrBits(AddrBits)) u_bank (
+          .clk_i   (clk_i),
+          .we_i    (we),
+          .waddr_i (waddr),
+          .wdata_i (wdata),
+          .raddr0_i(unit_rd_addr[u]),
+          .rdata0_o(rdata0),
+          .raddr1_i(aux_addr),
+          .rdata1_o(bank_aux_data[u*NColsMax + i])
+        );
+        assign unit_rd_data[u][i*32 +: 32] = rdata0;
+      end else begin : g_none
+        // No column here: reads +0, never chosen.
         assign unit_rd_data[u][i*32 +: 32] = 32'd0;
+        assign bank_aux_data[u*NColsMax + i] = 32'd0;
       end
     end
   end
-  assign ld_wr_block = (ld_col < 6'(MaxCols)) && bank_unit_we[ld_col[ColBits-1:0]];
-  assign aux_data    = bank_aux_data[aux_col];
+
+  logic [CtxBits-1:0] aux_ctx;
+  assign aux_ctx     = aux_addr[AddrBits-1:6];
+  assign ld_wr_block = (ld_col < 6'(MaxCols)) &&
+                       unit_wr_en[unit_of(32'(ld_ctx), 32'(ld_col))][32'(ld_col) / UPG];
+  assign aux_data    = bank_aux_data[unit_of(32'(aux_ctx), 32'(aux_col)) * NColsMax +
+                                     32'(aux_col) / UPG];
 
   // ---------------------------------------------------------------------------
   // Evaluate unit
   // ---------------------------------------------------------------------------
-  logic               ev_ready, ev_start, ev_residual, ev_slot;
+  logic [Contexts-1:0] ev_idle;
+  logic               ev_start, ev_residual;
   logic [CtxBits-1:0] ev_ctx;
   logic [5:0]         ev_k;
   logic [ColBits-1:0] ev_col;
@@ -236,72 +252,66 @@ module fga_qr_engine #(
   endfunction
 
   always_comb begin
-    logic found;
+    logic found, early_sel, pivot_sel;
+    logic [5:0] k, last;
+    logic [63:0] pk, s_prev;
     found       = 1'b0;
+    early_sel   = 1'b0;
+    pivot_sel   = 1'b0;
     ev_start    = 1'b0;
-    ev_residual = 1'b0;
     ev_ctx      = '0;
-    ev_k        = '0;
-    ev_col      = '0;
-    ev_rows     = '0;
-    ev_pat      = '0;
     for (int c = 0; c < Contexts; c++) begin
-      logic [5:0] k, nelim, cols, last;
-      logic [63:0] pk, pl;
-      logic        pivot_ready, res_ready;
-      k     = kev_q[c];
-      nelim = nelim_of[c];
-      cols  = cols_of[c];
-      last  = cols - 6'd1;
-      pk    = pat_q[c*MaxCols + 32'(k[ColBits-1:0])];
-      pl    = pat_q[c*MaxCols + 32'(last[ColBits-1:0])];
-      pivot_ready = (k < nelim) && applied_q[c*MaxCols + 32'(k[ColBits-1:0])] == k &&
-                    !busy_q[c*MaxCols + 32'(k[ColBits-1:0])] && !sl_valid_q[c*2 + 32'(k[0])];
-`ifdef FGA_MUTANTS
-      // Mutant: the pivot is read while its last update is still on its way.
-      if (mutant == fga_pkg::MUT_QR_LATE && k != 6'd0 && k < nelim &&
-          applied_q[c*MaxCols + 32'(k[ColBits-1:0])] == k - 6'd1 &&
-          busy_q[c*MaxCols + 32'(k[ColBits-1:0])] && !sl_valid_q[c*2 + 32'(k[0])])
-        pivot_ready = 1'b1;
-`endif
-      res_ready = (k == nelim) && !res_done_q[c] &&
-                  (last < nelim || (applied_q[c*MaxCols + 32'(last[ColBits-1:0])] == nelim &&
-                                    !busy_q[c*MaxCols + 32'(last[ColBits-1:0])]));
-      if (!found && cst_q[c] == CtxElim && (pivot_ready || res_ready)) begin
-        found       = 1'b1;
-        ev_start    = ev_ready;
-        ev_residual = !pivot_ready;
-        ev_ctx      = CtxBits'(c);
-        ev_k        = k;
-        if (pivot_ready) begin
-          ev_col  = k[ColBits-1:0];
-          ev_rows = (pk & rows_from(k + 6'd1)) | (64'd1 << k);
-          ev_pat  = pk;
-        end else begin
-          ev_col  = last[ColBits-1:0];
-          ev_rows = (last < nelim) ? 64'd0 : (pl & rows_from(nelim));
-          ev_pat  = pl;
-        end
+      logic [5:0] kc, lc;
+      logic       pivot_ready, res_ready, early;
+      kc    = kev_q[c];
+      lc    = cols_of[c] - 6'd1;
+      // The pivot goes as soon as its last update (reflection k - 1) is under way: the
+      // Evaluate unit then reads each row only once its write has landed (pend_q).
+      early = kc != 6'd0 && applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc - 6'd1 &&
+              busy_q[c*MaxCols + 32'(kc[ColBits-1:0])];
+      pivot_ready = (kc < nelim_of[c]) && !sl_valid_q[c*2 + 32'(kc[0])] &&
+                    (early || (applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc &&
+                               !busy_q[c*MaxCols + 32'(kc[ColBits-1:0])]));
+      res_ready = (kc == nelim_of[c]) && !res_done_q[c] &&
+                  (lc < nelim_of[c] ||
+                   (applied_q[c*MaxCols + 32'(lc[ColBits-1:0])] == nelim_of[c] &&
+                    !busy_q[c*MaxCols + 32'(lc[ColBits-1:0])]));
+      if (!found && cst_q[c] == CtxElim && ev_idle[c] && (pivot_ready || res_ready)) begin
+        found     = 1'b1;
+        ev_start  = 1'b1;
+        ev_ctx    = CtxBits'(c);
+        pivot_sel = pivot_ready;
+        early_sel = early;
       end
     end
+    // One pattern read, for the context chosen.
+    k      = kev_q[ev_ctx];
+    last   = cols_of[ev_ctx] - 6'd1;
+    s_prev = !early_sel ? 64'd0 : (k[0] ? sl_s_q[32'(ev_ctx)*2] : sl_s_q[32'(ev_ctx)*2 + 1]);
+    ev_k        = k;
+    ev_residual = !pivot_sel;
+    ev_col      = pivot_sel ? k[ColBits-1:0] : last[ColBits-1:0];
+    pk          = pat_q[32'(ev_ctx)*MaxCols + 32'(ev_col)] | s_prev;  // the pattern once done
+    ev_pat      = pk;
+    ev_rows     = pivot_sel ? ((pk & rows_from(k + 6'd1)) | (64'd1 << k)) :
+                  (last < k) ? 64'd0 : (pk & rows_from(k));
   end
-  assign ev_slot = ev_k[0];
 
   fga_qr_evaluate #(
-    .CtxBits(CtxBits),
+    .Threads(Contexts),
     .ColBits(ColBits)
   ) u_evaluate (
     .clk_i      (clk_i),
     .rst_ni     (rst_ni),
-    .ready_o    (ev_ready),
+    .idle_o     (ev_idle),
     .start_i    (ev_start),
     .residual_i (ev_residual),
     .ctx_i      (ev_ctx),
-    .slot_i     (ev_slot),
     .k_i        (ev_k),
     .col_i      (ev_col),
     .rows_i     (ev_rows),
     .pat_i      (ev_pat),
+    .pend_i     (pend_flat),
     .aux_req_o  (ev_aux_req),
     .aux_addr_o (ev_aux_addr),
     .aux_col_o  (ev_aux_col),
@@ -334,7 +344,6 @@ module fga_qr_engine #(
   logic                     job_slot [NU];
   logic [Lanes-1:0]         job_lane_en [NU];
   logic [Lanes*LocBits-1:0] job_lane_col [NU];
-  logic [Lanes*64-1:0]      job_lane_pat [NU];
   logic                     u_done [NU];
   logic [CtxBits-1:0]       u_done_ctx [NU];
   logic [63:0]              u_done_s [NU];
@@ -343,23 +352,35 @@ module fga_qr_engine #(
   logic [3:0]               u_busy_lanes [NU];
   logic [CtxBits+6:0]       u_v_addr [NU];
   logic [NColsMax-1:0]      u_pick [NU];      // local columns given lanes in this cycle's job
+  logic [63:0]              job_s_of [NU];    // the rows of the job given out
 
   // cand(c, s, j): column j of context c can take the reflection in slot s in a job.
   function automatic logic has_term(input logic [63:0] s, input logic [63:0] p);
     has_term = (s & p) != 64'd0;
   endfunction
 
+  // term[c*2+s][j]: column j of context c has a term in the rows of the reflection in
+  // slot s (computed once, for the jobs and for the skips).
+  logic [MaxCols-1:0] term [Contexts*2];
+  always_comb begin
+    for (int c = 0; c < Contexts; c++)
+      for (int s = 0; s < 2; s++)
+        for (int j = 0; j < MaxCols; j++)
+          term[c*2+s][j] = has_term(sl_s_q[c*2+s], pat_q[c*MaxCols + j]);
+  end
+
   for (genvar u = 0; u < NU; u++) begin : g_unit
-    localparam int unsigned NCols = (MaxCols - u + NU - 1) / NU;
+    localparam int unsigned LU    = u % UPG;  // the unit's place in its group
+    localparam int unsigned GU    = u / UPG;  // its group
+    localparam int unsigned NCols = (MaxCols - LU + UPG - 1) / UPG;
     logic [NColsMax-1:0] cand;
-    logic                found;
+    logic                found, found_pivot;
     logic [CtxBits-1:0]  ctx;
     logic                slot;
 
     always_comb begin
       logic [NColsMax-1:0] cs;
       logic                piv;
-      logic                found_pivot;
       found       = 1'b0;
       found_pivot = 1'b0;
       ctx         = '0;
@@ -370,13 +391,12 @@ module fga_qr_engine #(
           cs  = '0;
           piv = 1'b0;
           for (int i = 0; i < NColsMax; i++) begin
-            if (u + i * NU < MaxCols) begin
+            if (LU + i * UPG < MaxCols && c % Groups == GU) begin
               cs[i] = cst_q[c] == CtxElim && sl_valid_q[c*2+s] && !sl_null_q[c*2+s] &&
-                      6'(u + i * NU) < cols_of[c] && 6'(u + i * NU) > sl_k_q[c*2+s] &&
-                      applied_q[c*MaxCols + u + i*NU] == sl_k_q[c*2+s] &&
-                      !busy_q[c*MaxCols + u + i*NU] &&
-                      has_term(sl_s_q[c*2+s], pat_q[c*MaxCols + u + i*NU]);
-              if (cs[i] && 6'(u + i * NU) == sl_k_q[c*2+s] + 6'd1) piv = 1'b1;
+                      6'(LU + i * UPG) < cols_of[c] && 6'(LU + i * UPG) > sl_k_q[c*2+s] &&
+                      applied_q[c*MaxCols + LU + i*UPG] == sl_k_q[c*2+s] &&
+                      !busy_q[c*MaxCols + LU + i*UPG] && term[c*2+s][LU + i*UPG];
+              if (cs[i] && 6'(LU + i * UPG) == sl_k_q[c*2+s] + 6'd1) piv = 1'b1;
             end
           end
           // The first (context, slot) holding the next pivot, else the first with work.
@@ -399,7 +419,6 @@ module fga_qr_engine #(
       u_pick[u] = '0;
       job_lane_en[u]  = '0;
       job_lane_col[u] = '0;
-      job_lane_pat[u] = '0;
       taken_lanes = 4'd0;
       for (int i = 0; i < NColsMax; i++) begin
         if (cand[i] && taken_lanes < limit) begin
@@ -408,7 +427,6 @@ module fga_qr_engine #(
             if (4'(l) == taken_lanes) begin
               job_lane_en[u][l] = 1'b1;
               job_lane_col[u][l*LocBits +: LocBits] = LocBits'(i);
-              job_lane_pat[u][l*64 +: 64] = pat_q[32'(ctx)*MaxCols + u + i*NU];
             end
           end
         end
@@ -416,13 +434,21 @@ module fga_qr_engine #(
       end
     end
 
-    assign job_valid[u] = found && unit_mask_i[u] && job_ready[u];
+    assign job_valid[u] = found && job_ready[u];
+    assign job_s_of[u]  = sl_s_q[32'(ctx)*2 + 32'(slot)];
     assign job_ctx[u]   = ctx;
     assign job_slot[u]  = slot;
 
     logic [NCols*32-1:0] rd_data, wr_data;
+    logic [NCols-1:0]    rd_present;
     logic [NCols-1:0]    wr_en, done_cols;
     assign rd_data = unit_rd_data[u][NCols*32-1:0];
+    // The pattern bit of each of the unit's columns at its read address.
+    always_comb begin
+      for (int i = 0; i < NCols; i++)
+        rd_present[i] = pat_q[32'(unit_rd_addr[u][AddrBits-1:6])*MaxCols + LU + i*UPG]
+                             [unit_rd_addr[u][5:0]];
+    end
 
     fga_qr_update #(
       .Lanes  (Lanes),
@@ -434,18 +460,19 @@ module fga_qr_engine #(
       .rst_ni        (rst_ni),
       .job_ready_o   (job_ready[u]),
       .job_valid_i   (job_valid[u]),
+      .job_pivot_i   (found_pivot),
       .job_ctx_i     (ctx),
       .job_slot_i    (slot),
       .job_k_i       (sl_k_q[32'(ctx)*2 + 32'(slot)]),
-      .job_s_i       (sl_s_q[32'(ctx)*2 + 32'(slot)]),
+      .job_s_i       (job_s_of[u]),
       .job_beta_i    (sl_beta_q[32'(ctx)*2 + 32'(slot)]),
       .job_lane_en_i (job_lane_en[u]),
       .job_lane_col_i(job_lane_col[u]),
-      .job_lane_pat_i(job_lane_pat[u]),
       .v_addr_o      (u_v_addr[u]),
       .v_data_i      (vbuf_q[u_v_addr[u]]),
       .rd_addr_o     (unit_rd_addr[u]),
       .rd_data_i     (rd_data),
+      .rd_present_i  (rd_present),
       .wr_en_o       (wr_en),
       .wr_addr_o     (unit_wr_addr[u]),
       .wr_data_o     (wr_data),
@@ -603,25 +630,26 @@ module fga_qr_engine #(
     for (int c = 0; c < Contexts; c++) begin
       for (int j = 0; j < MaxCols; j++) begin
         logic [5:0]  k;
-        logic        sv, skip, sn;
-        logic [63:0] ss;
+        logic        sv, skip, sn, st;
         k    = applied_q[c*MaxCols + j];
         // The slot of the column's next reflection.
         sv   = k[0] ? (sl_valid_q[c*2+1] && sl_k_q[c*2+1] == k) : (sl_valid_q[c*2] && sl_k_q[c*2] == k);
         sn   = k[0] ? sl_null_q[c*2+1] : sl_null_q[c*2];
-        ss   = k[0] ? sl_s_q[c*2+1] : sl_s_q[c*2];
+        st   = k[0] ? term[c*2+1][j] : term[c*2][j];
         skip = cst_q[c] == CtxElim && 6'(j) < cols_of[c] && 6'(j) > k && sv &&
-               !busy_q[c*MaxCols + j] && (sn || !has_term(ss, pat_q[c*MaxCols + j]));
+               !busy_q[c*MaxCols + j] && (sn || !st);
         pat_d[c*MaxCols + j]     = pat_q[c*MaxCols + j];
         applied_d[c*MaxCols + j] = k;
         busy_d[c*MaxCols + j]    = busy_q[c*MaxCols + j];
         if (skip) applied_d[c*MaxCols + j] = k + 6'd1;
-        if (job_valid[j % NU] && job_ctx[j % NU] == CtxBits'(c) && u_pick[j % NU][j / NU])
+        if (job_valid[unit_of(c, j)] && job_ctx[unit_of(c, j)] == CtxBits'(c) &&
+            u_pick[unit_of(c, j)][j / UPG])
           busy_d[c*MaxCols + j] = 1'b1;
-        if (u_done[j % NU] && u_done_ctx[j % NU] == CtxBits'(c) && u_done_cols[j % NU][j / NU]) begin
+        if (u_done[unit_of(c, j)] && u_done_ctx[unit_of(c, j)] == CtxBits'(c) &&
+            u_done_cols[unit_of(c, j)][j / UPG]) begin
           applied_d[c*MaxCols + j] = k + 6'd1;
           busy_d[c*MaxCols + j]    = 1'b0;
-          pat_d[c*MaxCols + j]     = pat_q[c*MaxCols + j] | u_done_s[j % NU];
+          pat_d[c*MaxCols + j]     = pat_q[c*MaxCols + j] | u_done_s[unit_of(c, j)];
         end
         if (ld_hdr && ld_ctx == CtxBits'(c)) begin
           applied_d[c*MaxCols + j] = 6'd0;
@@ -629,6 +657,27 @@ module fga_qr_engine #(
         end
         if (ld_pat_we && ld_ctx == CtxBits'(c) && ld_col == 6'(j)) pat_d[c*MaxCols + j] = ld_pat;
       end
+    end
+  end
+
+  // Rows of each context's next pivot column whose update is still on its way: set
+  // when the job holding that column is given out, cleared as its writes land.
+  logic [63:0] pend_q [Contexts];
+  logic [63:0] pend_d [Contexts];
+  logic [Contexts*64-1:0] pend_flat;
+  always_comb begin
+    for (int c = 0; c < Contexts; c++) begin
+      logic [5:0] k;
+      k  = kev_q[c];
+      pend_d[c] = pend_q[c];
+      if (unit_wr_en[unit_of(c, 32'(k))][32'(k) / UPG] &&
+          unit_wr_addr[unit_of(c, 32'(k))][AddrBits-1:6] == CtxBits'(c))
+        pend_d[c][unit_wr_addr[unit_of(c, 32'(k))][5:0]] = 1'b0;
+      if (job_valid[unit_of(c, 32'(k))] && job_ctx[unit_of(c, 32'(k))] == CtxBits'(c) &&
+          u_pick[unit_of(c, 32'(k))][32'(k) / UPG])
+        pend_d[c] = job_s_of[unit_of(c, 32'(k))];
+      if (ld_hdr && ld_ctx == CtxBits'(c)) pend_d[c] = '0;
+      pend_flat[c*64 +: 64] = pend_q[c];
     end
   end
 
@@ -664,6 +713,7 @@ module fga_qr_engine #(
         busy_q[e]    <= 1'b0;
       end
       for (int s = 0; s < Contexts * 2; s++) sl_valid_q[s] <= 1'b0;
+      for (int c = 0; c < Contexts; c++) pend_q[c] <= '0;
       cycles_q    <= '0;
       blocks_q    <= '0;
       lane_busy_q <= '0;
@@ -678,6 +728,7 @@ module fga_qr_engine #(
         busy_q[e]    <= busy_d[e];
       end
       for (int s = 0; s < Contexts * 2; s++) sl_valid_q[s] <= sl_valid_d[s];
+      for (int c = 0; c < Contexts; c++) pend_q[c] <= pend_d[c];
       cycles_q <= cycles_q + 32'd1;
       if (out_free) blocks_q <= blocks_q + 32'd1;
       lane_busy_q <= lane_busy_q + busy_lane_sum;
@@ -798,14 +849,12 @@ module fga_qr_engine #(
     assert property (@(posedge clk_i) disable iff (!rst_ni) we |-> in_elim[wctx]);
   end
   // A loaded value never meets an Update unit's write in its bank.
+  assert property (@(posedge clk_i) disable iff (!rst_ni) ld_val_we |-> !ld_wr_block);
+  // The Evaluate unit reads a row only once its last update has landed.
+  logic ev_row_pending;
+  assign ev_row_pending = pend_flat[32'(ev_aux_addr[AddrBits-1:6])*64 + 32'(ev_aux_addr[5:0])];
   assert property (@(posedge clk_i) disable iff (!rst_ni)
-                   ld_val_we |-> !bank_unit_we[ld_col[ColBits-1:0]]);
-  // The Evaluate unit reads only a column whose updates have all landed.
-  logic ev_col_busy;
-  assign ev_col_busy = busy_q[32'(ev_ctx)*MaxCols + 32'(ev_col)];
-  assert property (@(posedge clk_i) disable iff (!rst_ni)
-                   (ev_start && !ev_residual) |->
-                   (!ev_col_busy || late_mutant));
+                   ev_aux_req |-> (!ev_row_pending || late_mutant));
 `endif
 
 endmodule

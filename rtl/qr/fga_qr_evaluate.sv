@@ -1,47 +1,51 @@
 // fga_qr_evaluate: the Evaluate unit of the QR engine (docs/architecture.md, "QR engine").
 //
-// Pivot mode, for column k of a context (docs/arithmetic-order.md, "Householder
-// elimination of one block"):
+// One thread per context, so that the chains of several blocks overlap on one lane,
+// one square root and one divide. Pivot mode, for column k of a context
+// (docs/arithmetic-order.md, "Householder elimination of one block"):
 //   read the rows of S (k and the rows below k that may be non-zero) through the
 //   engine's shared read port, copying each into the v buffer, and form
-//   s = sumsq(x) with the lane's 8 partials and tree
+//   s = sumsq(x) with the thread's 8 partials and the tree
 //   s == +-0: publish a null reflection (rank-deficient column, R_kk = x_0)
 //   else: root = sqrt(s); alpha = sign(x_0) ? root : -root; v_0 = x_0 - alpha;
 //         beta = 1 / (s - x_0 * alpha); write v_0 into the v buffer; publish
 // Residual mode: s = sumsq of the given rows of the given column, relative row index
 // r - k (k = n_elim), +0 when there is no row.
 //
-// The multiplies and adds run on one fga_qr_lane; the square root and the divide on
-// their own units. Decisions go through one issue register, as in fga_qr_update.
+// One lane operation issues per cycle (the lowest-numbered thread that can go), with
+// the Update units' readiness rules (fga_qr_update); the lane's partial bank is the
+// thread's. The square root and the divide take one operand per cycle each.
 module fga_qr_evaluate #(
-  parameter int unsigned CtxBits = 2,
-  parameter int unsigned ColBits = 5
+  parameter int unsigned Threads = 4,  // = the engine's Contexts
+  parameter int unsigned ColBits = 5,
+  // Derived; leave at its default.
+  parameter int unsigned TBits   = (Threads > 1) ? $clog2(Threads) : 1
 ) (
   input  logic                 clk_i,
   input  logic                 rst_ni,
-  // Start
-  output logic                 ready_o,
+  // Start thread ctx_i (= its context)
+  output logic [Threads-1:0]   idle_o,
   input  logic                 start_i,
   input  logic                 residual_i,
-  input  logic [CtxBits-1:0]   ctx_i,
-  input  logic                 slot_i,
+  input  logic [TBits-1:0]     ctx_i,
   input  logic [5:0]           k_i,      // pivot column (pivot mode), n_elim (residual mode)
   input  logic [ColBits-1:0]   col_i,    // column read
   input  logic [63:0]          rows_i,   // rows read: S, or the residual rows
   input  logic [63:0]          pat_i,    // the column's pattern: rows outside read as +0
+  input  logic [Threads*64-1:0] pend_i,  // per context: rows whose update has not landed
   // Shared bank read port (this unit has priority)
   output logic                 aux_req_o,
-  output logic [CtxBits+5:0]   aux_addr_o,
+  output logic [TBits+5:0]     aux_addr_o,
   output logic [ColBits-1:0]   aux_col_o,
   input  logic [31:0]          aux_data_i,
   // v buffer write port
   output logic                 v_we_o,
-  output logic [CtxBits+6:0]   v_addr_o,  // {context, slot, row}
+  output logic [TBits+6:0]     v_addr_o,  // {context, slot, row}
   output logic [31:0]          v_data_o,
   // Results: a reflection published, or a residual
   output logic                 pub_o,
   output logic                 res_o,
-  output logic [CtxBits-1:0]   out_ctx_o,
+  output logic [TBits-1:0]     out_ctx_o,
   output logic                 out_slot_o,
   output logic [5:0]           out_k_o,
   output logic [63:0]          out_s_o,
@@ -51,334 +55,410 @@ module fga_qr_evaluate #(
   output fga_pkg::fp_status_t  out_flags_o
 );
 
-  localparam int unsigned DrainCycles = 1 + fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT - 1;
+  localparam logic [3:0] ReadyDot  = 4'(fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT);
+  localparam logic [3:0] ReadyTree = 4'(fga_pkg::QR_ADD_LAT);
+  localparam int unsigned MulSlack = fga_pkg::QR_MUL_LAT;
 
-  typedef enum logic [2:0] {
-    EIdle, ERead, EDrain, ETree, ESqrt, EScalar, EPublish
-  } state_e;
+  typedef enum logic [3:0] {
+    EIdle, EInit, EDot, ETree, EWaitS, ECheck, ESqrt, ESqrtWait, EV0, EMulP, EWaitP, EQ, EWaitQ,
+    EDiv, EDivWait, EPub
+  } phase_e;
 
+  // Scalar results, by kind (with the thread in the lane's result id).
   localparam logic [1:0] IdV0 = 2'd0;  // x_0 - alpha
   localparam logic [1:0] IdP  = 2'd1;  // x_0 * alpha
   localparam logic [1:0] IdQ  = 2'd2;  // s - x_0 * alpha
 
-  state_e             state_q, state_d;
-  logic               residual_q;
-  logic [CtxBits-1:0] ctx_q;
-  logic               slot_q;
-  logic [5:0]         k_q;
-  logic [ColBits-1:0] col_q;
-  logic [63:0]        s_rows_q, pat_q;
-  logic [63:0]        rem_q, rem_d;
-  logic [4:0]         cnt_q, cnt_d;
-  logic [2:0]         pbusy_q [8];
-  logic [2:0]         pbusy_d [8];
-  logic [31:0]        x0_q, sum_q, alpha_q, v0_q, beta_q;
-  logic               got_v0_q, got_beta_q;
-  logic               take;
+  // ---------------------------------------------------------------------------
+  // Threads
+  // ---------------------------------------------------------------------------
+  phase_e      ph_q [Threads];
+  phase_e      ph_d [Threads];
+  logic        residual_q [Threads];
+  logic [5:0]  k_q [Threads];
+  logic [ColBits-1:0] col_q [Threads];
+  logic [63:0] s_rows_q [Threads];
+  logic [63:0] pat_q [Threads];
+  logic [63:0] rem_q [Threads];
+  logic [63:0] rem_d [Threads];
+  logic [2:0]  step_q [Threads];
+  logic [2:0]  step_d [Threads];
+  logic [3:0]  rdy_q [Threads*8];
+  logic [3:0]  rdy_d [Threads*8];
+  logic [31:0] x0_q [Threads];
+  logic [31:0] sum_q [Threads];
+  logic [31:0] alpha_q [Threads];
+  logic [31:0] v0_q [Threads];
+  logic [31:0] p_q [Threads];
+  logic [31:0] q_q [Threads];
+  logic [31:0] beta_q [Threads];
+  logic [4:0]  unit_flags_q [Threads];  // square root and divide (no package struct in an array)
+  logic [MulSlack-1:0] addhist_q, addhist_d;       // a multiply-add issued 1..4 cycles ago
+  logic [1:0]          reshist_q, reshist_d;       // a scalar add issued 1..2 cycles ago
 
-  // Issue register
-  logic              iss_valid_q, iss_valid_d;
-  fga_pkg::lane_op_e iss_op_q, iss_op_d;
-  logic [5:0]        iss_row_q, iss_row_d;
-  logic [2:0]        iss_q_q, iss_q_d, iss_qa_q, iss_qa_d, iss_qb_q, iss_qb_d;
-  logic [31:0]       iss_a_q, iss_a_d, iss_b_q, iss_b_d;
-  logic              iss_sub_q, iss_sub_d;
-  logic [1:0]        iss_id_q, iss_id_d;
+  logic swap, late;
+  always_comb begin
+    swap = 1'b0;
+    late = 1'b0;
+`ifdef FGA_MUTANTS
+    swap = (mutant == fga_pkg::MUT_QR_SWAP_PAIR);
+    late = (mutant == fga_pkg::MUT_QR_LATE);
+`endif
+  end
 
-  logic       tree_start, tree_valid, tree_done;
-  logic [2:0] tree_dst, tree_qa, tree_qb;
-  logic       sqrt_in, sqrt_out, div_in, div_out;
-  logic [31:0] sqrt_result, div_result, root_alpha;
-  fga_pkg::fp_status_t sqrt_status, div_status, flags_q, flags_d, lane_flags;
-  logic       lane_res_valid, lane_idle;
-  logic [1:0] lane_res_id;
-  logic [31:0] lane_res, lane_acc0;
+  // Partial 0 of every thread's bank (ECheck reads its sum there).
+  logic [Threads*32-1:0] lane_acc0;
 
-  logic [5:0] row;
-  logic [2:0] part;
-  logic [31:0] x;  // the value read, structural zeros as +0
+  // Lane, square root and divide results, with their thread.
+  logic              lane_res_valid;
+  logic [TBits+1:0]  lane_res_id;
+  logic [31:0]       lane_res;
+  logic              sqrt_out, div_out;
+  logic [TBits-1:0]  sqrt_tag, div_tag;
+  logic [31:0]       sqrt_result, div_result;
+  fga_pkg::fp_status_t sqrt_status, div_status;
 
-  assign take    = (state_q == EIdle) && start_i;
-  assign ready_o = (state_q == EIdle);
-  assign row     = fga_pkg::lowest_set64(rem_q);
-  assign part    = 3'(row - k_q);
-  assign x       = pat_q[iss_row_q] ? aux_data_i : fga_pkg::FP_POS_ZERO;
+  // What each thread would issue on the lane this cycle, and whether it may.
+  logic              can [Threads];
+  fga_pkg::lane_op_e op [Threads];
+  logic [5:0]        row [Threads];
+  logic [2:0]        part [Threads];
+  logic [2:0]        qa [Threads];
+  logic [2:0]        qb [Threads];
+  logic [31:0]       opa [Threads];
+  logic [31:0]       opb [Threads];
+  logic [1:0]        rid [Threads];
+  logic              want_sqrt [Threads];
+  logic              want_div [Threads];
+  logic              want_pub [Threads];
 
   // alpha = -sigma * sqrt(s): the square root with the sign opposite to x_0's (the sign
   // flip of a NaN is the canonical NaN again).
-  assign root_alpha = (x0_q[31] || sqrt_result[30:22] == 9'h1FF) ? sqrt_result
-                                                                   : {~sqrt_result[31], sqrt_result[30:0]};
+  function automatic logic [31:0] alpha_of(input logic [31:0] root, input logic x0_neg);
+    alpha_of = (x0_neg || root[30:22] == 9'h1FF) ? root : {~root[31], root[30:0]};
+  endfunction
 
-  // ---------------------------------------------------------------------------
-  // Decisions
-  // ---------------------------------------------------------------------------
   always_comb begin
-    state_d     = state_q;
-    rem_d       = rem_q;
-    cnt_d       = (cnt_q != 5'd0) ? cnt_q - 5'd1 : 5'd0;
-    for (int i = 0; i < 8; i++) pbusy_d[i] = (pbusy_q[i] != 3'd0) ? pbusy_q[i] - 3'd1 : 3'd0;
-    iss_valid_d = 1'b0;
-    iss_op_d    = fga_pkg::LaneNop;
-    iss_row_d   = row;
-    iss_q_d     = part;
-    iss_qa_d    = tree_qa;
-    iss_qb_d    = tree_qb;
-    iss_a_d     = x0_q;
-    iss_b_d     = alpha_q;
-    iss_sub_d   = 1'b1;
-    iss_id_d    = IdV0;
-    tree_start  = 1'b0;
-    sqrt_in     = 1'b0;
-    div_in      = 1'b0;
-    pub_o       = 1'b0;
-    res_o       = 1'b0;
-    flags_d     = flags_q | (sqrt_out ? sqrt_status : '0) | (div_out ? div_status : '0);
+    for (int t = 0; t < Threads; t++) begin
+      logic [5:0] ab;
+      row[t]  = fga_pkg::lowest_set64(rem_q[t]);
+      part[t] = 3'(row[t] - k_q[t]);
+      ab      = fga_pkg::tree_step(step_q[t], swap);
+      qa[t]   = ab[5:3];
+      qb[t]   = ab[2:0];
+      can[t]  = 1'b0;
+      op[t]   = fga_pkg::LaneNop;
+      opa[t]  = x0_q[t];
+      opb[t]  = alpha_q[t];
+      rid[t]  = IdV0;
+      want_sqrt[t] = ph_q[t] == ESqrt;
+      want_div[t]  = ph_q[t] == EDiv;
+      want_pub[t]  = ph_q[t] == EPub;
+      unique case (ph_q[t])
+        EInit: begin
+          op[t]  = fga_pkg::LaneInit;
+          can[t] = 1'b1;
+        end
+        EDot: begin
+          // A row still being updated by the pivot's last job waits for its write (the
+          // mutant reads it at once).
+          op[t]  = fga_pkg::LaneDot;
+          can[t] = rdy_q[t*8 + 32'(part[t])] <= 4'(MulSlack) &&
+                   (!pend_i[t*64 + 32'(row[t])] || late);
+        end
+        ETree: begin
+          op[t]  = fga_pkg::LaneTree;
+          can[t] = rdy_q[t*8 + 32'(qa[t])] == 4'd0 && rdy_q[t*8 + 32'(qb[t])] == 4'd0 &&
+                   !addhist_q[MulSlack-1];
+        end
+        EV0: begin
+          op[t]  = fga_pkg::LaneAdd;
+          can[t] = !addhist_q[MulSlack-1];
+        end
+        EMulP: begin
+          // Its result would leave with that of an add issued two cycles before.
+          op[t]  = fga_pkg::LaneMul;
+          rid[t] = IdP;
+          can[t] = !reshist_q[1];
+        end
+        EQ: begin
+          op[t]  = fga_pkg::LaneAdd;
+          opa[t] = sum_q[t];
+          opb[t] = p_q[t];
+          rid[t] = IdQ;
+          can[t] = !addhist_q[MulSlack-1];
+        end
+        default: ;
+      endcase
+    end
+  end
 
-    unique case (state_q)
-      EIdle: begin
-        if (start_i) begin
-          flags_d     = '0;
-          iss_valid_d = 1'b1;
-          iss_op_d    = fga_pkg::LaneInit;
-          rem_d       = rows_i;
-          state_d     = ERead;
-          if (rows_i == 64'd0) begin
-            // A residual without rows (a pivot always has row k).
-            cnt_d   = 5'(DrainCycles);
-            state_d = EDrain;
-          end
-        end
-      end
-      ERead: begin
-        if (pbusy_q[part] == 3'd0) begin
-          iss_valid_d   = 1'b1;
-          iss_op_d      = fga_pkg::LaneDot;
-          pbusy_d[part] = 3'(fga_pkg::QR_ADD_LAT);
-          rem_d         = rem_q & ~(64'd1 << row);
-          if (rem_d == 64'd0) begin
-            cnt_d   = 5'(DrainCycles);
-            state_d = EDrain;
-          end
-        end
-      end
-      EDrain: begin
-        if (cnt_q == 5'd0) begin
-          tree_start = 1'b1;
-          state_d    = ETree;
-        end
-      end
-      ETree: begin
-        if (tree_done) begin
-          if (residual_q) begin
-            res_o   = 1'b1;
-            state_d = EIdle;
-          end else if (lane_acc0[30:0] == 31'd0) begin
-            pub_o   = 1'b1;  // null reflection
-            state_d = EIdle;
-          end else begin
-            sqrt_in = 1'b1;
-            state_d = ESqrt;
-          end
-        end
-      end
-      ESqrt: begin
-        if (sqrt_out) begin
-          iss_valid_d = 1'b1;
-          iss_op_d    = fga_pkg::LaneAdd;
-          iss_b_d     = root_alpha;
-          state_d     = EScalar;
-        end
-      end
-      EScalar: begin
-        // x_0 - alpha was issued on entry; x_0 * alpha follows at once.
-        if (iss_op_q == fga_pkg::LaneAdd && iss_id_q == IdV0) begin
-          iss_valid_d = 1'b1;
-          iss_op_d    = fga_pkg::LaneMul;
-          iss_id_d    = IdP;
-        end
-        if (lane_res_valid && lane_res_id == IdP) begin
-          iss_valid_d = 1'b1;
-          iss_op_d    = fga_pkg::LaneAdd;
-          iss_a_d     = sum_q;
-          iss_b_d     = lane_res;
-          iss_id_d    = IdQ;
-        end
-        if (lane_res_valid && lane_res_id == IdQ) div_in = 1'b1;
-        if (got_v0_q && got_beta_q) state_d = EPublish;
-      end
-      EPublish: begin
-        pub_o   = 1'b1;
-        state_d = EIdle;
-      end
-      default: state_d = EIdle;
-    endcase
+  // One lane operation, one square root, one divide and one publication per cycle:
+  // the lowest-numbered thread that wants each.
+  logic             go, sqrt_go, div_go, pub_go;
+  logic [TBits-1:0] who, sqrt_who, div_who, pub_who;
+  logic             dot_now;  // the issue register holds a pivot read (v buffer write)
 
-    if (tree_valid) begin
-      iss_valid_d = 1'b1;
-      iss_op_d    = fga_pkg::LaneTree;
-      iss_q_d     = tree_dst;
+  always_comb begin
+    go = 1'b0;       who = '0;
+    sqrt_go = 1'b0;  sqrt_who = '0;
+    div_go = 1'b0;   div_who = '0;
+    pub_go = 1'b0;   pub_who = '0;
+    for (int t = Threads - 1; t >= 0; t--) begin
+      if (can[t])       begin go = 1'b1;      who = TBits'(t);      end
+      if (want_sqrt[t]) begin sqrt_go = 1'b1; sqrt_who = TBits'(t); end
+      if (want_div[t])  begin div_go = 1'b1;  div_who = TBits'(t);  end
+      if (want_pub[t])  begin pub_go = 1'b1;  pub_who = TBits'(t);  end
+    end
+    // v_0 goes into the v buffer only in a cycle without a pivot read's copy.
+    if (dot_now) pub_go = 1'b0;
+  end
+
+  // Issue register: the decision of the previous cycle, as the lane sees it.
+  logic              iss_valid_q;
+  fga_pkg::lane_op_e iss_op_q;
+  logic [TBits-1:0]  iss_t_q;
+  logic [5:0]        iss_row_q;
+  logic [2:0]        iss_q_q, iss_qa_q, iss_qb_q;
+  logic [31:0]       iss_a_q, iss_b_q;
+  logic [1:0]        iss_id_q;
+
+  logic [31:0] x;  // the value read, structural zeros as +0
+  assign x       = pat_q[iss_t_q][iss_row_q] ? aux_data_i : fga_pkg::FP_POS_ZERO;
+  assign dot_now = iss_valid_q && iss_op_q == fga_pkg::LaneDot && !residual_q[iss_t_q];
+
+  always_comb begin
+    addhist_d = {addhist_q[MulSlack-2:0], go && op[who] == fga_pkg::LaneDot};
+    reshist_d = {reshist_q[0], go && op[who] == fga_pkg::LaneAdd};
+    for (int i = 0; i < Threads * 8; i++) rdy_d[i] = (rdy_q[i] != 4'd0) ? rdy_q[i] - 4'd1 : 4'd0;
+    for (int t = 0; t < Threads; t++) begin
+      ph_d[t]   = ph_q[t];
+      rem_d[t]  = rem_q[t];
+      step_d[t] = step_q[t];
+      if (go && who == TBits'(t)) begin
+        unique case (ph_q[t])
+          EInit: begin
+            ph_d[t] = (rem_q[t] == 64'd0) ? ETree : EDot;  // a residual without rows
+            step_d[t] = 3'd0;
+            for (int q = 0; q < 8; q++) rdy_d[t*8 + q] = 4'd1;
+          end
+          EDot: begin
+            rdy_d[t*8 + 32'(part[t])] = ReadyDot;
+            rem_d[t] = rem_q[t] & ~(64'd1 << row[t]);
+            if (rem_d[t] == 64'd0) begin
+              ph_d[t]   = ETree;
+              step_d[t] = 3'd0;
+            end
+          end
+          ETree: begin
+            rdy_d[t*8 + 32'(qa[t])] = ReadyTree;
+            step_d[t] = step_q[t] + 3'd1;
+            if (step_q[t] == 3'd6) ph_d[t] = EWaitS;
+          end
+          EV0:   ph_d[t] = EMulP;
+          EMulP: ph_d[t] = EWaitP;
+          EQ:    ph_d[t] = EWaitQ;
+          default: ;
+        endcase
+      end
+      // s is in partial 0 one cycle after a decision could read it (the read is direct).
+      if (ph_q[t] == EWaitS && rdy_q[t*8] == 4'd0) ph_d[t] = ECheck;
+      if (ph_q[t] == ECheck) begin
+        if (residual_q[t] || lane_acc0[t*32 +: 31] == 31'd0) ph_d[t] = EPub;
+        else ph_d[t] = ESqrt;
+      end
+      if (sqrt_go && sqrt_who == TBits'(t)) ph_d[t] = ESqrtWait;
+      if (sqrt_out && sqrt_tag == TBits'(t)) ph_d[t] = EV0;
+      if (lane_res_valid && lane_res_id == {TBits'(t), IdP}) ph_d[t] = EQ;
+      if (lane_res_valid && lane_res_id == {TBits'(t), IdQ}) ph_d[t] = EDiv;
+      if (div_go && div_who == TBits'(t)) ph_d[t] = EDivWait;
+      if (div_out && div_tag == TBits'(t)) ph_d[t] = EPub;
+      if (pub_go && pub_who == TBits'(t)) ph_d[t] = EIdle;
+      if (start_i && ctx_i == TBits'(t)) begin
+        ph_d[t]  = EInit;
+        rem_d[t] = rows_i;
+      end
     end
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
-      state_q     <= EIdle;
+      for (int t = 0; t < Threads; t++) begin
+        ph_q[t]   <= EIdle;
+        rem_q[t]  <= '0;
+        step_q[t] <= '0;
+      end
+      for (int i = 0; i < Threads * 8; i++) rdy_q[i] <= '0;
+      addhist_q   <= '0;
+      reshist_q   <= '0;
       iss_valid_q <= 1'b0;
       iss_op_q    <= fga_pkg::LaneNop;
-      iss_id_q    <= IdV0;
-      cnt_q       <= '0;
-      rem_q       <= '0;
-      flags_q     <= '0;
-      got_v0_q    <= 1'b0;
-      got_beta_q  <= 1'b0;
-      for (int i = 0; i < 8; i++) pbusy_q[i] <= '0;
     end else begin
-      state_q     <= state_d;
-      iss_valid_q <= iss_valid_d;
-      iss_op_q    <= iss_op_d;
-      iss_id_q    <= iss_id_d;
-      cnt_q       <= cnt_d;
-      rem_q       <= rem_d;
-      flags_q     <= flags_d;
-      for (int i = 0; i < 8; i++) pbusy_q[i] <= pbusy_d[i];
-      if (take) begin
-        got_v0_q   <= 1'b0;
-        got_beta_q <= 1'b0;
-      end else begin
-        if (lane_res_valid && lane_res_id == IdV0) got_v0_q <= 1'b1;
-        if (div_out) got_beta_q <= 1'b1;
+      for (int t = 0; t < Threads; t++) begin
+        ph_q[t]   <= ph_d[t];
+        rem_q[t]  <= rem_d[t];
+        step_q[t] <= step_d[t];
       end
+      for (int i = 0; i < Threads * 8; i++) rdy_q[i] <= rdy_d[i];
+      addhist_q   <= addhist_d;
+      reshist_q   <= reshist_d;
+      iss_valid_q <= go;
+      iss_op_q    <= op[who];
     end
   end
 
-  // Datapath and job registers: not reset.
+  // Datapath and thread registers: not reset.
   always_ff @(posedge clk_i) begin
-    iss_row_q <= iss_row_d;
-    iss_q_q   <= iss_q_d;
-    iss_qa_q  <= iss_qa_d;
-    iss_qb_q  <= iss_qb_d;
-    iss_a_q   <= iss_a_d;
-    iss_b_q   <= iss_b_d;
-    iss_sub_q <= iss_sub_d;
-    if (take) begin
-      residual_q <= residual_i;
-      ctx_q      <= ctx_i;
-      slot_q     <= slot_i;
-      k_q        <= k_i;
-      col_q      <= col_i;
-      s_rows_q   <= rows_i;
-      pat_q      <= pat_i;
-      x0_q       <= fga_pkg::FP_POS_ZERO;
+    iss_t_q   <= who;
+    iss_row_q <= row[who];
+    iss_q_q   <= (op[who] == fga_pkg::LaneTree) ? qa[who] : part[who];
+    iss_qa_q  <= qa[who];
+    iss_qb_q  <= qb[who];
+    iss_a_q   <= opa[who];
+    iss_b_q   <= opb[who];
+    iss_id_q  <= rid[who];
+    for (int t = 0; t < Threads; t++) begin
+      if (start_i && ctx_i == TBits'(t)) begin
+        residual_q[t]   <= residual_i;
+        k_q[t]          <= k_i;
+        col_q[t]        <= col_i;
+        s_rows_q[t]     <= rows_i;
+        pat_q[t]        <= pat_i;
+        x0_q[t]         <= fga_pkg::FP_POS_ZERO;
+        unit_flags_q[t] <= '0;
+      end
+      if (iss_valid_q && iss_op_q == fga_pkg::LaneDot && iss_t_q == TBits'(t) &&
+          iss_row_q == k_q[t])
+        x0_q[t] <= x;
+      if (ph_q[t] == ECheck) sum_q[t] <= lane_acc0[t*32 +: 32];
+      if (sqrt_out && sqrt_tag == TBits'(t)) begin
+        alpha_q[t]      <= alpha_of(sqrt_result, x0_q[t][31]);
+        unit_flags_q[t] <= unit_flags_q[t] | sqrt_status;
+      end
+      if (lane_res_valid && lane_res_id == {TBits'(t), IdV0}) v0_q[t] <= lane_res;
+      if (lane_res_valid && lane_res_id == {TBits'(t), IdP}) p_q[t] <= lane_res;
+      if (lane_res_valid && lane_res_id == {TBits'(t), IdQ}) q_q[t] <= lane_res;
+      if (div_out && div_tag == TBits'(t)) begin
+        beta_q[t]       <= div_result;
+        unit_flags_q[t] <= unit_flags_q[t] | div_status;
+      end
     end
-    if (iss_valid_q && iss_op_q == fga_pkg::LaneDot && iss_row_q == k_q) x0_q <= x;
-    if (state_q == ETree && tree_done) sum_q <= lane_acc0;
-    if (sqrt_out) alpha_q <= root_alpha;
-    if (lane_res_valid && lane_res_id == IdV0) v0_q <= lane_res;
-    if (div_out) beta_q <= div_result;
   end
 
   // ---------------------------------------------------------------------------
   // Datapath
   // ---------------------------------------------------------------------------
   assign aux_req_o  = iss_valid_q && iss_op_q == fga_pkg::LaneDot;
-  assign aux_addr_o = {ctx_q, iss_row_q};
-  assign aux_col_o  = col_q;
+  assign aux_addr_o = {iss_t_q, iss_row_q};
+  assign aux_col_o  = col_q[iss_t_q];
 
   // x goes to the v buffer as it is read; v_0 replaces row k when the reflection is known.
-  assign v_we_o   = (aux_req_o && !residual_q) || state_q == EPublish;
-  assign v_addr_o = {ctx_q, slot_q, (state_q == EPublish) ? k_q : iss_row_q};
-  assign v_data_o = (state_q == EPublish) ? v0_q : x;
+  assign v_we_o   = dot_now || (pub_go && !residual_q[pub_who] && !out_null_o);
+  assign v_addr_o = dot_now ? {iss_t_q, k_q[iss_t_q][0], iss_row_q}
+                            : {pub_who, k_q[pub_who][0], k_q[pub_who]};
+  assign v_data_o = dot_now ? x : v0_q[pub_who];
 
-  // The Evaluate's lane never runs LaneUpd.
-  logic        unused_wr_valid;
-  logic [5:0]  unused_wr_row;
-  logic [31:0] unused_wr_data;
+  logic [Threads*5-1:0] lane_flags;
+  logic                 unused_wr_valid;
+  logic [TBits-1:0]     unused_wr_bank;
+  logic [5:0]           unused_wr_row;
+  logic [31:0]          unused_wr_data;
+  logic                 lane_idle;
 
-  fga_qr_lane u_lane (
-    .clk_i        (clk_i),
-    .rst_ni       (rst_ni),
-    .op_valid_i   (iss_valid_q),
-    .op_i         (iss_op_q),
-    .a_i          ((iss_op_q == fga_pkg::LaneDot) ? x : iss_a_q),
-    .b_i          ((iss_op_q == fga_pkg::LaneDot) ? x : iss_b_q),
-    .present_i    (1'b1),
-    .sub_i        (iss_sub_q),
-    .to_t_i       (1'b0),
-    .q_i          (iss_q_q),
-    .qa_i         (iss_qa_q),
-    .qb_i         (iss_qb_q),
-    .row_i        (iss_row_q),
-    .res_id_i     (iss_id_q),
-    .flags_clear_i(take),
-    .res_valid_o  (lane_res_valid),
-    .res_id_o     (lane_res_id),
-    .res_o        (lane_res),
-    .wr_valid_o   (unused_wr_valid),
-    .wr_row_o     (unused_wr_row),
-    .wr_data_o    (unused_wr_data),
-    .acc0_o       (lane_acc0),
-    .flags_o      (lane_flags),
-    .idle_o       (lane_idle)
+  fga_qr_lane #(
+    .ResIdWidth(TBits + 2),
+    .Banks     (Threads)
+  ) u_lane (
+    .clk_i      (clk_i),
+    .rst_ni     (rst_ni),
+    .op_valid_i (iss_valid_q),
+    .op_i       (iss_op_q),
+    .a_i        ((iss_op_q == fga_pkg::LaneDot) ? x : iss_a_q),
+    .b_i        ((iss_op_q == fga_pkg::LaneDot) ? x : iss_b_q),
+    .present_i  (1'b1),
+    .sub_i      (1'b1),
+    .to_t_i     (1'b0),
+    .q_i        (iss_q_q),
+    .qa_i       (iss_qa_q),
+    .qb_i       (iss_qb_q),
+    .row_i      (iss_row_q),
+    .res_id_i   ({iss_t_q, iss_id_q}),
+    .bank_i     (iss_t_q),
+    .res_valid_o(lane_res_valid),
+    .res_id_o   (lane_res_id),
+    .res_o      (lane_res),
+    .wr_valid_o (unused_wr_valid),
+    .wr_bank_o  (unused_wr_bank),
+    .wr_row_o   (unused_wr_row),
+    .wr_data_o  (unused_wr_data),
+    .acc0_o     (lane_acc0),
+    .flags_o    (lane_flags),
+    .idle_o     (lane_idle)
   );
 
-  fga_qr_tree_seq u_tree (
-    .clk_i     (clk_i),
-    .rst_ni    (rst_ni),
-    .start_i   (tree_start),
-    .op_valid_o(tree_valid),
-    .dst_o     (tree_dst),
-    .qa_o      (tree_qa),
-    .qb_o      (tree_qb),
-    .done_o    (tree_done)
-  );
-
-  logic unused_sqrt_tag, unused_div_tag;
-
-  fga_fp_sqrt #(.TagWidth(1)) u_sqrt (
+  fga_fp_sqrt #(.TagWidth(TBits)) u_sqrt (
     .clk_i      (clk_i),
     .rst_ni     (rst_ni),
     .en_i       (1'b1),
-    .in_valid_i (sqrt_in),
-    .a_i        (lane_acc0),
-    .tag_i      (1'b0),
+    .in_valid_i (sqrt_go),
+    .a_i        (sum_q[sqrt_who]),
+    .tag_i      (sqrt_who),
     .out_valid_o(sqrt_out),
     .result_o   (sqrt_result),
     .status_o   (sqrt_status),
-    .tag_o      (unused_sqrt_tag)
+    .tag_o      (sqrt_tag)
   );
 
-  fga_fp_div #(.TagWidth(1)) u_div (
+  fga_fp_div #(.TagWidth(TBits)) u_div (
     .clk_i      (clk_i),
     .rst_ni     (rst_ni),
     .en_i       (1'b1),
-    .in_valid_i (div_in),
+    .in_valid_i (div_go),
     .a_i        (fga_pkg::FP_ONE),
-    .b_i        (lane_res),
-    .tag_i      (1'b0),
+    .b_i        (q_q[div_who]),
+    .tag_i      (div_who),
     .out_valid_o(div_out),
     .result_o   (div_result),
     .status_o   (div_status),
-    .tag_o      (unused_div_tag)
+    .tag_o      (div_tag)
   );
 
   // ---------------------------------------------------------------------------
   // Results
   // ---------------------------------------------------------------------------
-  assign out_ctx_o   = ctx_q;
-  assign out_slot_o  = slot_q;
-  assign out_k_o     = k_q;
-  assign out_s_o     = s_rows_q;
-  assign out_beta_o  = beta_q;
-  // R_kk: alpha, or x_0 for a null reflection; the sum itself in residual mode (+0 without rows).
-  assign out_null_o  = (state_q == ETree);
-  assign out_alpha_o = (state_q == EPublish) ? alpha_q :
-                       residual_q ? ((s_rows_q == 64'd0) ? fga_pkg::FP_POS_ZERO : lane_acc0) : x0_q;
-  assign out_flags_o = flags_q | lane_flags;
+  always_comb begin
+    idle_o = '0;
+    for (int t = 0; t < Threads; t++) idle_o[t] = (ph_q[t] == EIdle);
+  end
+
+  assign pub_o       = pub_go && !residual_q[pub_who];
+  assign res_o       = pub_go && residual_q[pub_who];
+  assign out_ctx_o   = pub_who;
+  assign out_slot_o  = k_q[pub_who][0];
+  assign out_k_o     = k_q[pub_who];
+  assign out_s_o     = s_rows_q[pub_who];
+  assign out_beta_o  = beta_q[pub_who];
+  // A null reflection (s = +-0) is published straight from ECheck's decision: its sum is
+  // in sum_q, its R_kk is x_0. The residual is the sum itself (+0 without rows).
+  assign out_null_o  = !residual_q[pub_who] && sum_q[pub_who][30:0] == 31'd0;
+  assign out_alpha_o = residual_q[pub_who] ?
+                       ((s_rows_q[pub_who] == 64'd0) ? fga_pkg::FP_POS_ZERO : sum_q[pub_who]) :
+                       out_null_o ? x0_q[pub_who] : alpha_q[pub_who];
+  assign out_flags_o = unit_flags_q[pub_who] | lane_flags[pub_who*5 +: 5];
+
+`ifdef FGA_MUTANTS
+  int unsigned mutant;
+  initial begin
+    if (!$value$plusargs("fga_mutant=%d", mutant)) mutant = fga_pkg::MUT_NONE;
+  end
+`endif
 
 `ifndef YOSYS
-  assert property (@(posedge clk_i) disable iff (!rst_ni) take |-> lane_idle);
-  assert property (@(posedge clk_i) disable iff (!rst_ni)
-                   (start_i && !residual_i) |-> rows_i[k_i]);
+  logic start_ok;  // (array elements inside SVA stop Verilator 5.006)
+  assign start_ok = (ph_q[ctx_i] == EIdle) && (residual_i || rows_i[k_i]);
+  assert property (@(posedge clk_i) disable iff (!rst_ni) start_i |-> start_ok);
+  logic unused_idle;
+  assign unused_idle = lane_idle;
 `endif
 
 endmodule

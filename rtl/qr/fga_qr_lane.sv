@@ -5,7 +5,10 @@
 // (fga_qr_update or fga_qr_evaluate), which also keeps them apart in time: the lane
 // asserts what it relies on and schedules nothing itself.
 //
-//   LaneInit  every partial := -0
+// Banks of partials, scales and flags (bank_i: one per job or thread the owner holds),
+// so that one job's reduction can run while another job's operations are issued.
+//
+//   LaneInit  every partial of the bank := -0, its flags := 0
 //   LaneDot   partial[q] := partial[q] + (present ? a * b : -0)      (multiply, then add)
 //   LaneTree  partial[dst] := partial[qa] + partial[qb]
 //   LaneMul   result := a * b (to_t: also the lane's scale t := result)
@@ -17,7 +20,10 @@
 // adds and still follows the "absent passes through" rule of docs/arithmetic-order.md.
 // The flags of a multiply whose term is absent are dropped: the model never forms it.
 module fga_qr_lane #(
-  parameter int unsigned ResIdWidth = 2
+  parameter int unsigned ResIdWidth = 2,
+  parameter int unsigned Banks      = 2,  // partial banks: jobs or threads the owner holds
+  // Derived; leave at its default.
+  parameter int unsigned BankBits   = (Banks > 1) ? $clog2(Banks) : 1
 ) (
   input  logic                  clk_i,
   input  logic                  rst_ni,
@@ -33,29 +39,30 @@ module fga_qr_lane #(
   input  logic [2:0]            qb_i,
   input  logic [5:0]            row_i,      // LaneUpd: row written
   input  logic [ResIdWidth-1:0] res_id_i,   // LaneMul, LaneAdd: returned with the result
-  input  logic                  flags_clear_i,
+  input  logic [BankBits-1:0]   bank_i,     // partials, scale and flags used
   output logic                  res_valid_o,
   output logic [ResIdWidth-1:0] res_id_o,
   output logic [31:0]           res_o,
   output logic                  wr_valid_o,
+  output logic [BankBits-1:0]   wr_bank_o,
   output logic [5:0]            wr_row_o,
   output logic [31:0]           wr_data_o,
-  output logic [31:0]           acc0_o,     // partial 0: the reduction's result after the tree
-  output fga_pkg::fp_status_t   flags_o,    // sticky since flags_clear_i
+  output logic [Banks*32-1:0]   acc0_o,     // partial 0 of every bank: a reduction after its tree
+  output logic [Banks*5-1:0]    flags_o,    // sticky per bank since its LaneInit, bank b at [5b +: 5]
   output logic                  idle_o      // no operation in flight
 );
 
-  localparam int unsigned MulTagW = 2 + 3 + 1 + 1 + 6 + 32 + ResIdWidth;
-  localparam int unsigned AddTagW = 2 + 3 + 6 + ResIdWidth;
+  localparam int unsigned MulTagW = 2 + 3 + 1 + 1 + BankBits + 6 + 32 + ResIdWidth;
+  localparam int unsigned AddTagW = 2 + BankBits + 3 + 6 + ResIdWidth;
 
   // What a product is for, and what a sum is for.
   localparam logic [1:0] KindAcc = 2'd0;  // into a partial
   localparam logic [1:0] KindRes = 2'd1;  // to res_o
   localparam logic [1:0] KindUpd = 2'd2;  // to wr_*
 
-  logic [31:0] acc_q [8];
-  logic [31:0] t_q;
-  fga_pkg::fp_status_t flags_q, flags_d;
+  logic [31:0]        acc_q [2**BankBits*8];  // {bank, partial}
+  logic [31:0]        t_q [2**BankBits];
+  logic [Banks*5-1:0] flags_q, flags_d;
   logic [4:0]  inflight_q, inflight_d;
 
   // ---------------------------------------------------------------------------
@@ -66,6 +73,7 @@ module fga_qr_lane #(
     logic [2:0]            q;
     logic                  present;
     logic                  to_t;
+    logic [BankBits-1:0]   bank;
     logic [5:0]            row;
     logic [31:0]           y;    // LaneUpd: the old value, subtracted from after the multiply
     logic [ResIdWidth-1:0] res_id;
@@ -79,13 +87,14 @@ module fga_qr_lane #(
   always_comb begin
     mul_in_valid       = op_valid_i && (op_i == fga_pkg::LaneDot || op_i == fga_pkg::LaneMul ||
                                         op_i == fga_pkg::LaneUpd);
-    mul_a              = (op_i == fga_pkg::LaneUpd) ? t_q : a_i;
+    mul_a              = (op_i == fga_pkg::LaneUpd) ? t_q[bank_i] : a_i;
     mul_b              = (op_i == fga_pkg::LaneUpd) ? a_i : b_i;
     mul_tag_in.kind    = (op_i == fga_pkg::LaneDot) ? KindAcc :
                          (op_i == fga_pkg::LaneUpd) ? KindUpd : KindRes;
     mul_tag_in.q       = q_i;
     mul_tag_in.present = present_i || op_i != fga_pkg::LaneDot;
     mul_tag_in.to_t    = to_t_i;
+    mul_tag_in.bank    = bank_i;
     mul_tag_in.row     = row_i;
     mul_tag_in.y       = b_i;
     mul_tag_in.res_id  = res_id_i;
@@ -113,6 +122,7 @@ module fga_qr_lane #(
   // ---------------------------------------------------------------------------
   typedef struct packed {
     logic [1:0]            kind;
+    logic [BankBits-1:0]   bank;
     logic [2:0]            dst;
     logic [5:0]            row;
     logic [ResIdWidth-1:0] res_id;
@@ -132,24 +142,27 @@ module fga_qr_lane #(
     add_tag_in.res_id = res_id_i;
     if (from_mul) begin
       add_tag_in.kind = mul_tag_out.kind;
+      add_tag_in.bank = mul_tag_out.bank;
       add_tag_in.dst  = mul_tag_out.q;
       if (mul_tag_out.kind == KindUpd) begin
         add_a   = mul_tag_out.y;
         add_b   = mul_result;
         add_sub = 1'b1;
       end else begin
-        add_a   = acc_q[mul_tag_out.q];
+        add_a   = acc_q[{mul_tag_out.bank, mul_tag_out.q}];
         add_b   = mul_tag_out.present ? mul_result : fga_pkg::FP_NEG_ZERO;
         add_sub = 1'b0;
       end
     end else if (op_i == fga_pkg::LaneTree) begin
       add_tag_in.kind = KindAcc;
+      add_tag_in.bank = bank_i;
       add_tag_in.dst  = q_i;
-      add_a           = acc_q[qa_i];
-      add_b           = acc_q[qb_i];
+      add_a           = acc_q[{bank_i, qa_i}];
+      add_b           = acc_q[{bank_i, qb_i}];
       add_sub         = 1'b0;
     end else begin
       add_tag_in.kind = KindRes;
+      add_tag_in.bank = bank_i;
       add_tag_in.dst  = q_i;
       add_a           = a_i;
       add_b           = b_i;
@@ -186,16 +199,24 @@ module fga_qr_lane #(
   assign res_id_o    = add_res ? add_tag_out.res_id : mul_tag_out.res_id;
   assign res_o       = add_res ? add_result : mul_result;
   assign wr_valid_o  = add_out_valid && add_tag_out.kind == KindUpd;
+  assign wr_bank_o   = add_tag_out.bank;
   assign wr_row_o    = add_tag_out.row;
   assign wr_data_o   = add_result;
-  assign acc0_o      = acc_q[0];
+  always_comb begin
+    for (int b = 0; b < Banks; b++) acc0_o[b*32 +: 32] = acc_q[b*8];
+  end
   assign flags_o     = flags_q;
   assign idle_o      = (inflight_q == 5'd0);
 
   always_comb begin
-    flags_d = flags_clear_i ? '0 : flags_q;
-    if (mul_out_valid && mul_tag_out.present) flags_d = flags_d | mul_status;
-    if (add_out_valid) flags_d = flags_d | add_status;
+    flags_d = flags_q;
+    for (int b = 0; b < Banks; b++) begin
+      if (op_valid_i && op_i == fga_pkg::LaneInit && bank_i == BankBits'(b)) flags_d[b*5 +: 5] = '0;
+      if (mul_out_valid && mul_tag_out.present && mul_tag_out.bank == BankBits'(b))
+        flags_d[b*5 +: 5] = flags_d[b*5 +: 5] | mul_status;
+      if (add_out_valid && add_tag_out.bank == BankBits'(b))
+        flags_d[b*5 +: 5] = flags_d[b*5 +: 5] | add_status;
+    end
     // An operation enters at the multiply or the add and leaves at res, wr or a partial.
     inflight_d = inflight_q + {4'd0, mul_in_valid || direct_add}
                             - {4'd0, mul_res} - {4'd0, add_out_valid};
@@ -214,11 +235,11 @@ module fga_qr_lane #(
   // Wide datapath registers: not reset (the benches start them random).
   always_ff @(posedge clk_i) begin
     if (op_valid_i && op_i == fga_pkg::LaneInit) begin
-      for (int i = 0; i < 8; i++) acc_q[i] <= fga_pkg::FP_NEG_ZERO;
-    end else if (add_out_valid && add_tag_out.kind == KindAcc) begin
-      acc_q[add_tag_out.dst] <= add_result;
+      for (int i = 0; i < 8; i++) acc_q[{bank_i, 3'(i)}] <= fga_pkg::FP_NEG_ZERO;
     end
-    if (mul_res && mul_tag_out.to_t) t_q <= mul_result;
+    if (add_out_valid && add_tag_out.kind == KindAcc)
+      acc_q[{add_tag_out.bank, add_tag_out.dst}] <= add_result;
+    if (mul_res && mul_tag_out.to_t) t_q[mul_tag_out.bank] <= mul_result;
   end
 
 `ifndef YOSYS
@@ -227,7 +248,7 @@ module fga_qr_lane #(
   assert property (@(posedge clk_i) disable iff (!rst_ni) !(mul_res && add_res));
   assert property (@(posedge clk_i) disable iff (!rst_ni)
                    !(op_valid_i && op_i == fga_pkg::LaneInit && add_out_valid &&
-                     add_tag_out.kind == KindAcc));
+                     add_tag_out.kind == KindAcc && add_tag_out.bank == bank_i));
   assert property (@(posedge clk_i) disable iff (!rst_ni) inflight_q < 5'd24);
 `endif
 

@@ -1,21 +1,28 @@
 // fga_qr_update: one Update unit of the QR engine (docs/architecture.md, "QR engine").
 //
-// Takes a job: a context, a published reflection k (its row set S, beta, and v in the
-// v buffer) and up to Lanes of the unit's own columns that have exactly k reflections
-// applied. Lane l works on column lane_col[l]; all lanes walk the rows of S in lock
-// step, so one bank address and one v-buffer address serve them all:
+// Holds up to two jobs (threads 0 and 1, each with its own bank of the lanes' partials).
+// A job is a context, a published reflection k (its row set S, beta, and v in the v
+// buffer) and up to Lanes of the unit's own columns that have exactly k reflections
+// applied. Lane l works on the job's column lane_col[l]; all lanes take the same
+// operation in the same cycle, so one bank address and one v-buffer address serve them.
+// A job's operations, in order:
 //
-//   D phase   w := v . y into the lane's 8 partials (row r of S -> partial (r - k) mod 8),
-//             rows issued in increasing order; a row waits while its partial is busy
-//   tree      fga_qr_tree_seq on every lane's adder
-//   scale     t := beta * w
-//   U phase   y_r := y_r - t * v_r for every r in S, written back to the bank
-//   done      one-cycle pulse in the cycle the last write lands; the engine then marks
-//             the columns (one more reflection applied, S added to their patterns)
+//   init      the bank's partials := -0
+//   D phase   for r in S (increasing): partial (r - k) mod 8 += v_r * y_r
+//   tree      (0,1) (2,3) (4,5) (6,7) (0,2) (4,6) (0,4): P_a := P_a + P_b on the adder
+//   scale     t := beta * P_0
+//   U phase   for r in S: y_r := y_r - t * v_r, written back to the bank
+//   done      one-cycle pulse when the last write lands; the engine then marks the columns
 //
-// Entries outside a column's pattern are structural zeros: read as +0, and a D-phase
-// term there is absent. Every decision goes through one issue register; the banks and
-// the v buffer are read asynchronously in the cycle after the decision.
+// One operation issues per cycle, from the thread holding the chain's next pivot if it
+// can go, else from the older thread, else from the younger: one job's reduction and
+// waits are the other job's issue cycles. Every operation waits for its operands
+// (per-partial ready counters) and a tree add, which enters the adder directly, for an
+// adder slot not taken by a multiply issued 4 cycles before.
+//
+// Entries outside a column's pattern are structural zeros (rd_present_i, read with the
+// data): read as +0, and a D-phase term there is absent. Decisions go through one issue register; the banks and the v
+// buffer are read asynchronously in the cycle after the decision.
 module fga_qr_update #(
   parameter int unsigned Lanes   = 4,
   parameter int unsigned NCols   = 8,  // columns (banks) of this unit
@@ -28,6 +35,7 @@ module fga_qr_update #(
   // Job
   output logic                     job_ready_o,
   input  logic                     job_valid_i,
+  input  logic                     job_pivot_i,     // the job holds the next pivot column
   input  logic [CtxBits-1:0]       job_ctx_i,
   input  logic                     job_slot_i,
   input  logic [5:0]               job_k_i,
@@ -35,13 +43,13 @@ module fga_qr_update #(
   input  logic [31:0]              job_beta_i,
   input  logic [Lanes-1:0]         job_lane_en_i,   // lanes 0 .. n-1
   input  logic [Lanes*LocBits-1:0] job_lane_col_i,  // local column of each lane
-  input  logic [Lanes*64-1:0]      job_lane_pat_i,  // pattern of each lane's column
   // v buffer
   output logic [CtxBits+6:0]       v_addr_o,        // {context, slot, row}
   input  logic [31:0]              v_data_i,
   // Column banks
   output logic [CtxBits+5:0]       rd_addr_o,       // {context, row}
   input  logic [NCols*32-1:0]      rd_data_i,
+  input  logic [NCols-1:0]         rd_present_i,    // the entry may be non-zero (pattern bit)
   output logic [NCols-1:0]         wr_en_o,
   output logic [CtxBits+5:0]       wr_addr_o,
   output logic [NCols*32-1:0]      wr_data_o,
@@ -58,278 +66,367 @@ module fga_qr_update #(
     $error("fga_qr_update: Lanes 1..8 and NCols 1..32, got %0d and %0d", Lanes, NCols);
   end
 
-  localparam int unsigned DrainCycles = 1 + fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT - 1;
-  localparam int unsigned ScaleCycles = fga_pkg::QR_MUL_LAT;
+  // Ready counters: a value v set by a decision in cycle X reaches 0 in cycle X + 1 + v,
+  // the first cycle in which a decision may read the result at the lane input (one
+  // cycle after the decision). A partial written through the multiply (D phase, decided
+  // at X) lands at the end of X + 11: v = 10; at the adder input, 4 cycles after the
+  // lane input, a D-phase term may follow at v <= 4. A tree add lands at X + 7: v = 6.
+  // The scale lands at X + 5: v = 4. The last bank write lands at the end of X + 11.
+  localparam logic [3:0] ReadyDot  = 4'(fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT);
+  localparam logic [3:0] ReadyTree = 4'(fga_pkg::QR_ADD_LAT);
+  localparam logic [3:0] ReadyMul  = 4'(fga_pkg::QR_MUL_LAT);
+  localparam int unsigned MulSlack = fga_pkg::QR_MUL_LAT;
+  localparam logic [3:0] DoneWait  = 4'(fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT);
 
-  typedef enum logic [2:0] {
-    UIdle, UDot, UDotDrain, UTree, UScale, UUpd, UUpdDrain
-  } state_e;
-
-  // ---------------------------------------------------------------------------
-  // Job registers
-  // ---------------------------------------------------------------------------
-  state_e                   state_q, state_d;
-  logic [CtxBits-1:0]       ctx_q;
-  logic                     slot_q;
-  logic [5:0]               k_q;
-  logic [63:0]              s_q;
-  logic [31:0]              beta_q;
-  logic [Lanes-1:0]         lane_en_q;
-  logic [Lanes*LocBits-1:0] lane_col_q;
-  logic [Lanes*64-1:0]      lane_pat_q;
-  logic                     take_job;
-
-  logic [63:0] rem_q, rem_d;       // rows of S still to issue in this phase
-  logic [4:0]  cnt_q, cnt_d;       // drain and scale waits
-  logic [2:0]  pbusy_q [8];        // cycles until a partial may take its next term
-  logic [2:0]  pbusy_d [8];
-
-  // Issue register: the decision of the previous cycle, as the lanes see it.
-  logic                  iss_valid_q, iss_valid_d;
-  fga_pkg::lane_op_e     iss_op_q, iss_op_d;
-  logic [5:0]            iss_row_q, iss_row_d;
-  logic [2:0]            iss_q_q, iss_q_d, iss_qa_q, iss_qa_d, iss_qb_q, iss_qb_d;
-  logic [Lanes-1:0]      iss_present_q, iss_present_d;
-
-  logic       tree_start, tree_valid, tree_done;
-  logic [2:0] tree_dst, tree_qa, tree_qb;
-
-  logic [5:0] row;
-  logic [2:0] part;
-
-  assign take_job    = (state_q == UIdle) && job_valid_i;
-  assign job_ready_o = (state_q == UIdle);
+  typedef enum logic [2:0] {TIdle, TInit, TDot, TTree, TScale, TUpd, TDrain} phase_e;
 
   // ---------------------------------------------------------------------------
-  // Decisions
+  // Threads
   // ---------------------------------------------------------------------------
+  phase_e                   ph_q [2];
+  phase_e                   ph_d [2];
+  logic                     pivot_q [2];
+  logic [CtxBits-1:0]       ctx_q [2];
+  logic                     slot_q [2];
+  logic [5:0]               k_q [2];
+  logic [63:0]              s_q [2];
+  logic [31:0]              beta_q [2];
+  logic [Lanes-1:0]         lane_en_q [2];
+  logic [Lanes*LocBits-1:0] lane_col_q [2];
+  logic [63:0]              rem_q [2];
+  logic [63:0]              rem_d [2];
+  logic [2:0]               step_q [2];     // tree step 0..6
+  logic [2:0]               step_d [2];
+  logic [3:0]               rdy_q [16];     // {thread, partial}
+  logic [3:0]               rdy_d [16];
+  logic [3:0]               trdy_q [2];     // the scale
+  logic [3:0]               trdy_d [2];
+  logic [3:0]               wait_q [2];     // TDrain: cycles until the last write lands
+  logic [3:0]               wait_d [2];
+  logic                     older_q, older_d;  // the thread that took its job first
+  logic [MulSlack-1:0]      addhist_q, addhist_d;  // a multiply-add issued 1..4 cycles ago
+
+  logic       take;
+  logic       take_thread;
+
+  assign job_ready_o = (ph_q[0] == TIdle) || (ph_q[1] == TIdle);
+  assign take        = job_valid_i && job_ready_o;
+  assign take_thread = (ph_q[0] == TIdle) ? 1'b0 : 1'b1;
+
+  logic swap;
   always_comb begin
-    row  = fga_pkg::lowest_set64(rem_q);
-    part = 3'(row - k_q);
+    swap = 1'b0;
+`ifdef FGA_MUTANTS
+    swap = (mutant == fga_pkg::MUT_QR_SWAP_PAIR);
+`endif
   end
 
+  // What each thread would issue this cycle, and whether it may.
+  logic              can [2];
+  fga_pkg::lane_op_e op [2];
+  logic [5:0]        row [2];
+  logic [2:0]        part [2];
+  logic [2:0]        qa [2];
+  logic [2:0]        qb [2];
+
   always_comb begin
-    state_d       = state_q;
-    rem_d         = rem_q;
-    cnt_d         = (cnt_q != 5'd0) ? cnt_q - 5'd1 : 5'd0;
-    for (int i = 0; i < 8; i++) pbusy_d[i] = (pbusy_q[i] != 3'd0) ? pbusy_q[i] - 3'd1 : 3'd0;
-    iss_valid_d   = 1'b0;
-    iss_op_d      = fga_pkg::LaneNop;
-    iss_row_d     = row;
-    iss_q_d       = part;
-    iss_qa_d      = tree_qa;
-    iss_qb_d      = tree_qb;
-    iss_present_d = '0;
-    for (int l = 0; l < Lanes; l++) iss_present_d[l] = lane_pat_q[l*64 + 32'(row)];
-    tree_start    = 1'b0;
-    done_o        = 1'b0;
-
-    unique case (state_q)
-      UIdle: begin
-        if (job_valid_i) begin
-          iss_valid_d = 1'b1;
-          iss_op_d    = fga_pkg::LaneInit;
-          rem_d       = job_s_i;
-          state_d     = UDot;
+    for (int t = 0; t < 2; t++) begin
+      logic [5:0] ab;
+      row[t]  = fga_pkg::lowest_set64(rem_q[t]);
+      part[t] = 3'(row[t] - k_q[t]);
+      ab      = fga_pkg::tree_step(step_q[t], swap);
+      qa[t]   = ab[5:3];
+      qb[t]   = ab[2:0];
+      can[t]  = 1'b0;
+      op[t]   = fga_pkg::LaneNop;
+      unique case (ph_q[t])
+        TInit: begin
+          op[t]  = fga_pkg::LaneInit;
+          can[t] = 1'b1;
         end
-      end
-      UDot: begin
-        if (pbusy_q[part] == 3'd0) begin
-          iss_valid_d   = 1'b1;
-          iss_op_d      = fga_pkg::LaneDot;
-          pbusy_d[part] = 3'(fga_pkg::QR_ADD_LAT);
-          rem_d         = rem_q & ~(64'd1 << row);
-          if (rem_d == 64'd0) begin
-            cnt_d   = 5'(DrainCycles);
-            state_d = UDotDrain;
-          end
+        TDot: begin
+          op[t]  = fga_pkg::LaneDot;
+          can[t] = rdy_q[{t[0], part[t]}] <= 4'(MulSlack);
         end
-      end
-      UDotDrain: begin
-        if (cnt_q == 5'd0) begin
-          tree_start = 1'b1;
-          state_d    = UTree;
+        TTree: begin
+          op[t]  = fga_pkg::LaneTree;
+          can[t] = rdy_q[{t[0], qa[t]}] == 4'd0 && rdy_q[{t[0], qb[t]}] == 4'd0 &&
+                   !addhist_q[MulSlack-1];
         end
-      end
-      UTree: begin
-        if (tree_done) begin
-          iss_valid_d = 1'b1;
-          iss_op_d    = fga_pkg::LaneMul;
-          cnt_d       = 5'(ScaleCycles);
-          rem_d       = s_q;
-          state_d     = UScale;
+        TScale: begin
+          op[t]  = fga_pkg::LaneMul;
+          can[t] = rdy_q[{t[0], 3'd0}] == 4'd0;
         end
-      end
-      UScale, UUpd: begin
-        if (state_q == UUpd || cnt_q == 5'd0) begin
-          iss_valid_d = 1'b1;
-          iss_op_d    = fga_pkg::LaneUpd;
-          rem_d       = rem_q & ~(64'd1 << row);
-          state_d     = UUpd;
-          if (rem_d == 64'd0) begin
-            cnt_d   = 5'(DrainCycles);
-            state_d = UUpdDrain;
-          end
+        TUpd: begin
+          op[t]  = fga_pkg::LaneUpd;
+          can[t] = trdy_q[t] == 4'd0;
         end
-      end
-      UUpdDrain: begin
-        // The last write lands in this cycle's bank write.
-        if (cnt_q == 5'd0) begin
-          done_o  = 1'b1;
-          state_d = UIdle;
-        end
-      end
-      default: state_d = UIdle;
-    endcase
-
-    if (tree_valid) begin
-      iss_valid_d = 1'b1;
-      iss_op_d    = fga_pkg::LaneTree;
-      iss_q_d     = tree_dst;
+        default: ;
+      endcase
     end
   end
 
-  fga_qr_tree_seq u_tree (
-    .clk_i     (clk_i),
-    .rst_ni    (rst_ni),
-    .start_i   (tree_start),
-    .op_valid_o(tree_valid),
-    .dst_o     (tree_dst),
-    .qa_o      (tree_qa),
-    .qb_o      (tree_qb),
-    .done_o    (tree_done)
-  );
+  // The thread that issues: the pivot's, else the older, else the younger.
+  logic go, who;
+  always_comb begin
+    logic first;
+    first = older_q;
+    if (pivot_q[0] && !pivot_q[1] && ph_q[0] != TIdle) first = 1'b0;
+    if (pivot_q[1] && !pivot_q[0] && ph_q[1] != TIdle) first = 1'b1;
+    go  = can[first] || can[!first];
+    who = can[first] ? first : !first;
+  end
+
+  // Issue register: the decision of the previous cycle, as the lanes see it.
+  logic              iss_valid_q;
+  fga_pkg::lane_op_e iss_op_q;
+  logic              iss_t_q;
+  logic [5:0]        iss_row_q;
+  logic [2:0]        iss_q_q, iss_qa_q, iss_qb_q;
+
+  // ---------------------------------------------------------------------------
+  // Thread state
+  // ---------------------------------------------------------------------------
+  always_comb begin
+    older_d   = older_q;
+    addhist_d = {addhist_q[MulSlack-2:0], go && (op[who] == fga_pkg::LaneDot ||
+                                                 op[who] == fga_pkg::LaneUpd)};
+    done_o    = 1'b0;
+    for (int i = 0; i < 16; i++) rdy_d[i] = (rdy_q[i] != 4'd0) ? rdy_q[i] - 4'd1 : 4'd0;
+    for (int t = 0; t < 2; t++) begin
+      ph_d[t]   = ph_q[t];
+      rem_d[t]  = rem_q[t];
+      step_d[t] = step_q[t];
+      trdy_d[t] = (trdy_q[t] != 4'd0) ? trdy_q[t] - 4'd1 : 4'd0;
+      wait_d[t] = (wait_q[t] != 4'd0) ? wait_q[t] - 4'd1 : 4'd0;
+      if (ph_q[t] == TDrain && wait_q[t] == 4'd0) begin
+        // The last write lands in this cycle's bank write.
+        done_o  = 1'b1;
+        ph_d[t] = TIdle;
+        older_d = !t[0];
+      end
+      if (go && who == t[0]) begin
+        unique case (ph_q[t])
+          TInit: begin
+            ph_d[t]  = TDot;
+            for (int q = 0; q < 8; q++) rdy_d[t*8 + q] = 4'd1;
+          end
+          TDot: begin
+            rdy_d[{t[0], part[t]}] = ReadyDot;
+            rem_d[t] = rem_q[t] & ~(64'd1 << row[t]);
+            if (rem_d[t] == 64'd0) begin
+              ph_d[t]   = TTree;
+              step_d[t] = 3'd0;
+            end
+          end
+          TTree: begin
+            rdy_d[{t[0], qa[t]}] = ReadyTree;
+            step_d[t] = step_q[t] + 3'd1;
+            if (step_q[t] == 3'd6) ph_d[t] = TScale;
+          end
+          TScale: begin
+            trdy_d[t] = ReadyMul;
+            rem_d[t]  = s_q[t];
+            ph_d[t]   = TUpd;
+          end
+          TUpd: begin
+            rem_d[t] = rem_q[t] & ~(64'd1 << row[t]);
+            if (rem_d[t] == 64'd0) begin
+              ph_d[t]   = TDrain;
+              wait_d[t] = DoneWait;
+            end
+          end
+          default: ;
+        endcase
+      end
+      if (take && take_thread == t[0]) begin
+        ph_d[t]  = TInit;
+        rem_d[t] = job_s_i;
+        if (ph_q[!t[0]] == TIdle) older_d = t[0];
+      end
+    end
+  end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
-      state_q     <= UIdle;
+      for (int t = 0; t < 2; t++) begin
+        ph_q[t]    <= TIdle;
+        pivot_q[t] <= 1'b0;
+        rem_q[t]   <= '0;
+        step_q[t]  <= '0;
+        trdy_q[t]  <= '0;
+        wait_q[t]  <= '0;
+      end
+      for (int i = 0; i < 16; i++) rdy_q[i] <= '0;
+      older_q     <= 1'b0;
+      addhist_q   <= '0;
       iss_valid_q <= 1'b0;
       iss_op_q    <= fga_pkg::LaneNop;
-      cnt_q       <= '0;
-      rem_q       <= '0;
-      for (int i = 0; i < 8; i++) pbusy_q[i] <= '0;
     end else begin
-      state_q     <= state_d;
-      iss_valid_q <= iss_valid_d;
-      iss_op_q    <= iss_op_d;
-      cnt_q       <= cnt_d;
-      rem_q       <= rem_d;
-      for (int i = 0; i < 8; i++) pbusy_q[i] <= pbusy_d[i];
+      for (int t = 0; t < 2; t++) begin
+        ph_q[t]   <= ph_d[t];
+        rem_q[t]  <= rem_d[t];
+        step_q[t] <= step_d[t];
+        trdy_q[t] <= trdy_d[t];
+        wait_q[t] <= wait_d[t];
+      end
+      for (int i = 0; i < 16; i++) rdy_q[i] <= rdy_d[i];
+      if (take) pivot_q[take_thread] <= job_pivot_i;
+      older_q     <= older_d;
+      addhist_q   <= addhist_d;
+      iss_valid_q <= go;
+      iss_op_q    <= op[who];
     end
   end
 
   // Datapath and job registers: not reset.
   always_ff @(posedge clk_i) begin
-    iss_row_q     <= iss_row_d;
-    iss_q_q       <= iss_q_d;
-    iss_qa_q      <= iss_qa_d;
-    iss_qb_q      <= iss_qb_d;
-    iss_present_q <= iss_present_d;
-    if (take_job) begin
-      ctx_q      <= job_ctx_i;
-      slot_q     <= job_slot_i;
-      k_q        <= job_k_i;
-      s_q        <= job_s_i;
-      beta_q     <= job_beta_i;
-      lane_en_q  <= job_lane_en_i;
-      lane_col_q <= job_lane_col_i;
-      lane_pat_q <= job_lane_pat_i;
+    iss_t_q       <= who;
+    iss_row_q     <= row[who];
+    iss_q_q       <= (op[who] == fga_pkg::LaneTree) ? qa[who] : part[who];
+    iss_qa_q      <= qa[who];
+    iss_qb_q      <= qb[who];
+    if (take) begin
+      ctx_q[take_thread]      <= job_ctx_i;
+      slot_q[take_thread]     <= job_slot_i;
+      k_q[take_thread]        <= job_k_i;
+      s_q[take_thread]        <= job_s_i;
+      beta_q[take_thread]     <= job_beta_i;
+      lane_en_q[take_thread]  <= job_lane_en_i;
+      lane_col_q[take_thread] <= job_lane_col_i;
     end
   end
 
   // ---------------------------------------------------------------------------
   // Lanes
   // ---------------------------------------------------------------------------
-  assign rd_addr_o = {ctx_q, iss_row_q};
-  assign v_addr_o  = {ctx_q, slot_q, iss_row_q};
+  logic [CtxBits-1:0]       iss_ctx;
+  logic [Lanes-1:0]         iss_lane_en;
+  logic [Lanes*LocBits-1:0] iss_lane_col;
+  assign iss_ctx      = ctx_q[iss_t_q];
+  assign iss_lane_en  = lane_en_q[iss_t_q];
+  assign iss_lane_col = lane_col_q[iss_t_q];
+  assign rd_addr_o    = {iss_ctx, iss_row_q};
+  assign v_addr_o     = {iss_ctx, slot_q[iss_t_q], iss_row_q};
 
-  logic [Lanes-1:0]    lane_wr_valid, lane_idle;
+  logic [Lanes-1:0]    lane_wr_valid, lane_wr_bank, lane_idle;
   logic [Lanes*6-1:0]  lane_wr_row;
   logic [Lanes*32-1:0] lane_wr_data;
-  logic [Lanes*fga_pkg::FP_STATUS_BITS-1:0] lane_flags;
+  logic [Lanes*10-1:0] lane_flags;
+  logic                unused_lane;  // only lane 0's bank tag is needed; idle is for asserts
+  assign unused_lane = ^{lane_wr_bank, lane_idle};
 
   for (genvar l = 0; l < Lanes; l++) begin : g_lane
     logic [LocBits-1:0] col;
+    logic               present;
     logic [31:0]        y, acc0;
+    logic [63:0]        acc0_banks;
     logic               unused_res_valid;
     logic [1:0]         unused_res_id;
     logic [31:0]        unused_res;
-    assign col = lane_col_q[l*LocBits +: LocBits];
+    assign col  = iss_lane_col[l*LocBits +: LocBits];
+    assign acc0 = acc0_banks[iss_t_q*32 +: 32];
     // A structural zero reads as +0, whatever the bank holds there.
-    assign y   = iss_present_q[l] ? rd_data_i[col*32 +: 32] : fga_pkg::FP_POS_ZERO;
+    assign present = rd_present_i[col];
+    assign y       = present ? rd_data_i[col*32 +: 32] : fga_pkg::FP_POS_ZERO;
 
-    fga_qr_lane u_lane (
-      .clk_i        (clk_i),
-      .rst_ni       (rst_ni),
-      .op_valid_i   (iss_valid_q && lane_en_q[l]),
-      .op_i         (iss_op_q),
-      .a_i          ((iss_op_q == fga_pkg::LaneMul) ? beta_q : v_data_i),
-      .b_i          ((iss_op_q == fga_pkg::LaneMul) ? acc0 : y),
-      .present_i    (iss_present_q[l]),
-      .sub_i        (1'b0),
-      .to_t_i       (1'b1),
-      .q_i          (iss_q_q),
-      .qa_i         (iss_qa_q),
-      .qb_i         (iss_qb_q),
-      .row_i        (iss_row_q),
-      .res_id_i     (2'd0),
-      .flags_clear_i(take_job),
-      .res_valid_o  (unused_res_valid),
-      .res_id_o     (unused_res_id),
-      .res_o        (unused_res),
-      .wr_valid_o   (lane_wr_valid[l]),
-      .wr_row_o     (lane_wr_row[l*6 +: 6]),
-      .wr_data_o    (lane_wr_data[l*32 +: 32]),
-      .acc0_o       (acc0),
-      .flags_o      (lane_flags[l*fga_pkg::FP_STATUS_BITS +: fga_pkg::FP_STATUS_BITS]),
-      .idle_o       (lane_idle[l])
+    fga_qr_lane #(.Banks(2)) u_lane (
+      .clk_i      (clk_i),
+      .rst_ni     (rst_ni),
+      .op_valid_i (iss_valid_q && iss_lane_en[l]),
+      .op_i       (iss_op_q),
+      .a_i        ((iss_op_q == fga_pkg::LaneMul) ? beta_q[iss_t_q] : v_data_i),
+      .b_i        ((iss_op_q == fga_pkg::LaneMul) ? acc0 : y),
+      .present_i  (present),
+      .sub_i      (1'b0),
+      .to_t_i     (1'b1),
+      .q_i        (iss_q_q),
+      .qa_i       (iss_qa_q),
+      .qb_i       (iss_qb_q),
+      .row_i      (iss_row_q),
+      .res_id_i   (2'd0),
+      .bank_i     (iss_t_q),
+      .res_valid_o(unused_res_valid),
+      .res_id_o   (unused_res_id),
+      .res_o      (unused_res),
+      .wr_valid_o (lane_wr_valid[l]),
+      .wr_bank_o  (lane_wr_bank[l]),
+      .wr_row_o   (lane_wr_row[l*6 +: 6]),
+      .wr_data_o  (lane_wr_data[l*32 +: 32]),
+      .acc0_o     (acc0_banks),
+      .flags_o    (lane_flags[l*10 +: 10]),
+      .idle_o     (lane_idle[l])
     );
   end
 
-  // Lane results to the banks of their columns; the lanes write the same row together.
+  // Lane results to the banks of their columns. One operation issues per cycle, so the
+  // writes of a cycle are one thread's (lane 0's bank), one row.
+  logic                     wt;
+  logic [Lanes-1:0]         wr_lane_en;
+  logic [Lanes*LocBits-1:0] wr_lane_col;
+  assign wt          = lane_wr_bank[0];
+  assign wr_lane_en  = lane_en_q[wt];
+  assign wr_lane_col = lane_col_q[wt];
+
   always_comb begin
     wr_en_o   = '0;
     wr_data_o = '0;
     for (int l = 0; l < Lanes; l++) begin
-      if (lane_en_q[l] && lane_wr_valid[l]) begin
-        wr_en_o[lane_col_q[l*LocBits +: LocBits]] = 1'b1;
-        wr_data_o[lane_col_q[l*LocBits +: LocBits]*32 +: 32] = lane_wr_data[l*32 +: 32];
+      if (wr_lane_en[l] && lane_wr_valid[l]) begin
+        wr_en_o[wr_lane_col[l*LocBits +: LocBits]] = 1'b1;
+        wr_data_o[wr_lane_col[l*LocBits +: LocBits]*32 +: 32] = lane_wr_data[l*32 +: 32];
       end
     end
   end
-  assign wr_addr_o = {ctx_q, lane_wr_row[5:0]};
+  assign wr_addr_o = {ctx_q[wt], lane_wr_row[5:0]};
 
+  // Completion of the thread in TDrain whose wait ran out (one at a time: their last
+  // writes are in different cycles).
+  logic dt;
+  assign dt = (ph_q[1] == TDrain && wait_q[1] == 4'd0);
   always_comb begin
     done_flags_o = '0;
     done_cols_o  = '0;
     busy_lanes_o = 4'd0;
     for (int l = 0; l < Lanes; l++) begin
-      if (lane_en_q[l]) begin
-        done_flags_o = done_flags_o | lane_flags[l*fga_pkg::FP_STATUS_BITS +: fga_pkg::FP_STATUS_BITS];
-        done_cols_o[lane_col_q[l*LocBits +: LocBits]] = 1'b1;
-        if (iss_valid_q && (iss_op_q == fga_pkg::LaneDot || iss_op_q == fga_pkg::LaneUpd))
-          busy_lanes_o = busy_lanes_o + 4'd1;
+      if (lane_en_q[dt][l]) begin
+        done_flags_o = done_flags_o | (dt ? lane_flags[l*10 + 5 +: 5] : lane_flags[l*10 +: 5]);
+        done_cols_o[lane_col_q[dt][l*LocBits +: LocBits]] = 1'b1;
       end
+      if (iss_valid_q && iss_lane_en[l] &&
+          (iss_op_q == fga_pkg::LaneDot || iss_op_q == fga_pkg::LaneUpd))
+        busy_lanes_o = busy_lanes_o + 4'd1;
     end
   end
-  assign done_ctx_o = ctx_q;
-  assign done_s_o   = s_q;
+  assign done_ctx_o = ctx_q[dt];
+  assign done_s_o   = s_q[dt];
+
+`ifdef FGA_MUTANTS
+  int unsigned mutant;
+  initial begin
+    if (!$value$plusargs("fga_mutant=%d", mutant)) mutant = fga_pkg::MUT_NONE;
+  end
+`endif
 
 `ifndef YOSYS
-  // A job starts on idle lanes, and lane 0 always takes part.
+  // A job has lane 0 and the pivot row k; two threads never finish in one cycle.
   assert property (@(posedge clk_i) disable iff (!rst_ni)
-                   take_job |-> (&lane_idle && job_lane_en_i[0] && job_s_i[job_k_i]));
-  // Lanes in lock step write the same row.
+                   take |-> (job_lane_en_i[0] && job_s_i[job_k_i]));
+  logic both_done;  // (array elements inside SVA stop Verilator 5.006)
+  assign both_done = ph_q[0] == TDrain && wait_q[0] == 4'd0 && ph_q[1] == TDrain &&
+                     wait_q[1] == 4'd0;
+  assert property (@(posedge clk_i) disable iff (!rst_ni) !both_done);
+  // Lanes write the same row.
   for (genvar l = 1; l < Lanes; l++) begin : g_lockstep
     assert property (@(posedge clk_i) disable iff (!rst_ni)
-                     (lane_en_q[l] && lane_wr_valid[l]) |->
+                     (wr_lane_en[l] && lane_wr_valid[l]) |->
                      (lane_wr_valid[0] && lane_wr_row[l*6 +: 6] == lane_wr_row[5:0]));
   end
   // Two lanes of one job never hold the same column.
   for (genvar a = 0; a < Lanes; a++) begin : g_distinct
     for (genvar b = a + 1; b < Lanes; b++) begin : g_pair
       assert property (@(posedge clk_i) disable iff (!rst_ni)
-                       (take_job && job_lane_en_i[b]) |->
+                       (take && job_lane_en_i[b]) |->
                        job_lane_col_i[a*LocBits +: LocBits] != job_lane_col_i[b*LocBits +: LocBits]);
     end
   end

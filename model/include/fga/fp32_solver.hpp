@@ -71,6 +71,22 @@ std::uint32_t qrBlockFp32(float* block, int rows, int cols, int nElim,
                           const Fp32Order& order = Fp32Order(), QrBlockStatus* st = nullptr,
                           std::uint8_t* pattern = nullptr);
 
+// Residual sum of squares of an eliminated block (column-major as qrBlockFp32): the
+// last column's rows nElim .. rows-1 that pattern marks may-be-non-zero (pattern
+// null: all rows), partials by the relative row index r - nElim; +0 when no term.
+// The reduction the chain solvers use for residual_sumsq. Flags go to the caller's
+// MXCSR (no scope of its own).
+float residualSumsqFp32(const float* block, const std::uint8_t* pattern, int rows, int cols, int nElim,
+                        const Fp32Order& order = Fp32Order());
+
+// What the QR engine computes for one block (docs/qr-engine.md): qrBlockFp32, then
+// residualSumsqFp32 of the result (pattern used only with skip_structural_zeros),
+// into *residual. st->flags covers both (one flag scope); the status bits are
+// qrBlockFp32's (kFp32NonFiniteResult looks at the block, not at the residual).
+// Returns the status bits (also in *st).
+std::uint32_t qrBlockEngineFp32(float* block, int rows, int cols, int nElim, const Fp32Order& order,
+                                QrBlockStatus* st, std::uint8_t* pattern, float* residual);
+
 // The reductions, exposed for unit tests of the RTL's reduction tree.
 float dotFp32(const float* a, const float* b, int n, const Fp32Order& order = Fp32Order());
 float sumSquaresFp32(const float* x, int n, const Fp32Order& order = Fp32Order());
