@@ -94,11 +94,12 @@ plots: model ## trajectory and per-keyframe error plots (PNG in build/results)
 	done
 	$(PY) scripts/plot_model.py --results $(RESULTS)
 
-demo: build ## the main job (for now: the FP32 units on streams of operand pairs)
-	@echo "fgacc demo: the chain solver is not built yet; this streams operand pairs"
-	@echo "through the four FP32 units (Verilated RTL) and checks every result against"
-	@echo "the host CPU."
-	@rm -rf $(RESULTS)/fp_verify
+demo: build ## the main job (for now: the FP32 units and the QR engine on LIO blocks)
+	@echo "fgacc demo: the whole chain solve is not built yet; this streams operand pairs"
+	@echo "through the four FP32 units and the LIO windows' elimination blocks through the"
+	@echo "QR engine (Verilated RTL), and checks every result against the host CPU and the"
+	@echo "FP32 model."
+	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify
 	@for unit in add mul div sqrt; do \
 	  exe=$(BUILD)/bin/tb_fga_fp_$$unit; test -x $$exe || continue; \
 	  echo "== fga_fp_$$unit"; \
@@ -106,6 +107,9 @@ demo: build ## the main job (for now: the FP32 units on streams of operand pairs
 	done
 	$(PY) scripts/results.py merge-fp $(RESULTS)
 	$(PY) scripts/results.py summary-fp $(RESULTS)
+	@echo "== fga_qr_engine: blocks of walking, park and kitti-gps windows (cycles = engine clock)"
+	@$(BUILD)/bin/tb_fga_qr_engine --gtest_filter='QrEngine.Lio*:QrEngine.DampedBlocks' \
+	  --gtest_brief=1 | grep -v '^\[' || exit 1
 
 report: ## regenerate docs/results.md from build/results/*.json
 	$(PY) scripts/results.py report $(RESULTS) docs/results.md

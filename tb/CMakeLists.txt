@@ -133,6 +133,7 @@ endfunction()
 file(GLOB FGA_RTL_QR_SRCS CONFIGURE_DEPENDS ${FGA_RTL_DIR}/qr/*.sv)
 file(GLOB FGA_RTL_FP_ALL CONFIGURE_DEPENDS ${FGA_RTL_DIR}/fp/*.sv)
 set(FGA_QR_SRCS ${FGA_RTL_DIR}/fga_pkg.sv ${FGA_RTL_FP_ALL} ${FGA_RTL_QR_SRCS})
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FGA_QR_SRCS})
 # --unroll-count: the engine's per-column state loops run over Contexts x MaxCols entries.
 set(FGA_QR_VERILATOR_ARGS ${FGA_VERILATOR_ARGS} --unroll-count 1024 -DFGA_MUTANTS)
 fga_qr_default(NU FGA_QR_NU)
@@ -156,6 +157,37 @@ target_link_libraries(tb_fga_qr_engine PRIVATE fga_qr_tb)
 target_compile_definitions(tb_fga_qr_engine PRIVATE ${FGA_QR_DEFS})
 fga_qr_engine_model(tb_fga_qr_engine Vfga_qr_engine)
 gtest_discover_tests(tb_fga_qr_engine DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "qr" TIMEOUT 1800)
+
+# The same bench on the Yosys proc netlist of a small configuration (what Yosys
+# understood of the RTL), made when CMake configures and again when the RTL changes.
+set(FGA_QR_NETLIST_PARAMS -set NU 2 -set Lanes 2 -set Contexts 2 -set Groups 1)
+set(FGA_QR_NETLIST ${CMAKE_CURRENT_BINARY_DIR}/netlist/fga_qr_engine_proc.v)
+set(stale FALSE)
+foreach(src ${FGA_QR_SRCS} ${PROJECT_SOURCE_DIR}/synth/netlist.sh)
+  if(NOT EXISTS ${FGA_QR_NETLIST} OR ${src} IS_NEWER_THAN ${FGA_QR_NETLIST})
+    set(stale TRUE)
+  endif()
+endforeach()
+if(stale)
+  message(STATUS "Yosys proc netlist of fga_qr_engine (NU 2, Lanes 2, Contexts 2)")
+  execute_process(
+    COMMAND ${PROJECT_SOURCE_DIR}/synth/netlist.sh fga_qr_engine proc ${FGA_QR_NETLIST}
+            ${FGA_QR_NETLIST_PARAMS} -- ${FGA_QR_SRCS}
+    RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    file(REMOVE ${FGA_QR_NETLIST})
+    message(FATAL_ERROR "Yosys proc netlist of fga_qr_engine failed")
+  endif()
+endif()
+add_executable(tb_fga_qr_engine_proc qr/tb_fga_qr_engine.cpp)
+target_link_libraries(tb_fga_qr_engine_proc PRIVATE fga_qr_tb)
+target_compile_definitions(tb_fga_qr_engine_proc PRIVATE FGA_QR_NETLIST FGA_QR_NU=2 FGA_QR_LANES=2
+                           FGA_QR_CONTEXTS=2 FGA_QR_GROUPS=1)
+verilate(tb_fga_qr_engine_proc PREFIX Vfga_qr_engine_proc TOP_MODULE fga_qr_engine_proc TRACE_FST
+  SOURCES ${FGA_QR_NETLIST}
+  VERILATOR_ARGS ${FGA_VERILATOR_ARGS} --unroll-count 1024 -Wno-MULTIDRIVEN)
+gtest_discover_tests(tb_fga_qr_engine_proc DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS "qr" TIMEOUT 1800)
 
 # The sweep (make bench-qr, not make test): one model per number of Update units.
 add_executable(bench_fga_qr_sweep EXCLUDE_FROM_ALL qr/bench_fga_qr_sweep.cpp)

@@ -443,11 +443,16 @@ module fga_qr_engine #(
     logic [NCols-1:0]    rd_present;
     logic [NCols-1:0]    wr_en, done_cols;
     assign rd_data = unit_rd_data[u][NCols*32-1:0];
-    // The pattern bit of each of the unit's columns at its read address.
+    // The pattern bit of each of the unit's columns at its read address. The context is
+    // selected explicitly: an index ctx * MaxCols + i would make Yosys build a mux over
+    // every context's every column for each i.
     always_comb begin
-      for (int i = 0; i < NCols; i++)
-        rd_present[i] = pat_q[32'(unit_rd_addr[u][AddrBits-1:6])*MaxCols + LU + i*UPG]
-                             [unit_rd_addr[u][5:0]];
+      for (int i = 0; i < NCols; i++) begin
+        rd_present[i] = 1'b0;
+        for (int c = 0; c < Contexts; c++)
+          if (unit_rd_addr[u][AddrBits-1:6] == CtxBits'(c))
+            rd_present[i] = pat_q[c*MaxCols + LU + i*UPG][unit_rd_addr[u][5:0]];
+      end
     end
 
     fga_qr_update #(

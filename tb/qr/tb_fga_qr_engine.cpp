@@ -1,13 +1,23 @@
 // Bench of fga_qr_engine at the RTL's default NU / Lanes / Contexts: every output word
 // bit for bit against the FP32 model (qrBlockEngineFp32, K = 8, structural zeros
 // skipped), FP64 checks on the RTL's results, framing errors, reset, mutants.
+// Built twice: on the RTL (Vfga_qr_engine) and on the Yosys proc netlist of a small
+// configuration (FGA_QR_NETLIST, Vfga_qr_engine_proc: no mutants compiled in).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
+#ifdef FGA_QR_NETLIST
+#include "Vfga_qr_engine_proc.h"
+using QrModel = Vfga_qr_engine_proc;
+#define FGA_QR_SUITE QrEngineProc
+#else
 #include "Vfga_qr_engine.h"
+using QrModel = Vfga_qr_engine;
+#define FGA_QR_SUITE QrEngine
+#endif
 #include "qr_bench.hpp"
 #include "qr_blocks.hpp"
 #include "qr_results.hpp"
@@ -39,11 +49,11 @@ QrRunConfig baseConfig(std::uint64_t salt) {
 
 // Sends items, checks every word, the counts and the counters; returns the stats.
 QrRunStats runAndCheck(const std::vector<QrItem>& items, const QrRunConfig& cfg, QrVerifyFragment* frag,
-                       QrSim<Vfga_qr_engine>* existing = nullptr) {
-  std::unique_ptr<QrSim<Vfga_qr_engine>> own;
-  QrSim<Vfga_qr_engine>* sim = existing;
+                       QrSim<QrModel>* existing = nullptr) {
+  std::unique_ptr<QrSim<QrModel>> own;
+  QrSim<QrModel>* sim = existing;
   if (!sim) {
-    own = std::make_unique<QrSim<Vfga_qr_engine>>(cfg);
+    own = std::make_unique<QrSim<QrModel>>(cfg);
     sim = own.get();
     sim->setStatic(cfg.lane_limit);
     sim->reset();
@@ -122,7 +132,7 @@ std::vector<QrBlock> denseMix(std::mt19937_64& rng, std::size_t perShape) {
   return blocks;
 }
 
-TEST(QrEngine, RandomDenseBlocks) {
+TEST(FGA_QR_SUITE, RandomDenseBlocks) {
   QrVerifyFragment f = fragment();
   std::mt19937_64 rng(tbOptions().seed + 1);
   const std::vector<QrBlock> blocks = denseMix(rng, scaled(2));
@@ -151,11 +161,11 @@ void lioTest(const std::string& dataset, double lambda) {
   finish(f);
 }
 
-TEST(QrEngine, LioWalkingBlocks) { lioTest("walking", 0.0); }
-TEST(QrEngine, LioParkBlocks) { lioTest("park", 0.0); }
-TEST(QrEngine, LioKittiGpsBlocks) { lioTest("kitti-gps", 0.0); }
+TEST(FGA_QR_SUITE, LioWalkingBlocks) { lioTest("walking", 0.0); }
+TEST(FGA_QR_SUITE, LioParkBlocks) { lioTest("park", 0.0); }
+TEST(FGA_QR_SUITE, LioKittiGpsBlocks) { lioTest("kitti-gps", 0.0); }
 
-TEST(QrEngine, DampedBlocks) {
+TEST(FGA_QR_SUITE, DampedBlocks) {
   QrVerifyFragment f = fragment();
   std::string why;
   std::vector<QrBlock> blocks = lioTraceBlocks("walking", 12, 1e-3, tbOptions().seed + 3, &why);
@@ -169,7 +179,7 @@ TEST(QrEngine, DampedBlocks) {
   finish(f);
 }
 
-TEST(QrEngine, IllConditionedBlocks) {
+TEST(FGA_QR_SUITE, IllConditionedBlocks) {
   QrVerifyFragment f = fragment();
   std::mt19937_64 rng(tbOptions().seed + 4);
   std::vector<QrBlock> blocks;
@@ -182,7 +192,7 @@ TEST(QrEngine, IllConditionedBlocks) {
   finish(f);
 }
 
-TEST(QrEngine, PowerOfTwoScaling) {
+TEST(FGA_QR_SUITE, PowerOfTwoScaling) {
   // 2^-40 .. 2^40: no flag but inexact, and every word is the unscaled one times 2^e;
   // 2^70 must report overflow, 2^-70 underflow (the model says so and the RTL must match).
   QrVerifyFragment f = fragment();
@@ -218,7 +228,7 @@ TEST(QrEngine, PowerOfTwoScaling) {
   finish(f);
 }
 
-TEST(QrEngine, RankDeficientAndSignedZeroPivots) {
+TEST(FGA_QR_SUITE, RankDeficientAndSignedZeroPivots) {
   QrVerifyFragment f = fragment();
   std::mt19937_64 rng(tbOptions().seed + 6);
   std::vector<QrBlock> blocks;
@@ -258,7 +268,7 @@ TEST(QrEngine, RankDeficientAndSignedZeroPivots) {
   finish(f);
 }
 
-TEST(QrEngine, NanAndInfInputs) {
+TEST(FGA_QR_SUITE, NanAndInfInputs) {
   QrVerifyFragment f = fragment();
   std::mt19937_64 rng(tbOptions().seed + 7);
   const std::uint32_t specials[] = {0x7FC00000u, 0x7FA00001u, 0xFFC12345u, 0x7F800001u, 0x7F800000u, 0xFF800000u};
@@ -283,7 +293,7 @@ TEST(QrEngine, NanAndInfInputs) {
   finish(f);
 }
 
-TEST(QrEngine, ManyInFlightRandomArrivalAndBackPressure) {
+TEST(FGA_QR_SUITE, ManyInFlightRandomArrivalAndBackPressure) {
   QrVerifyFragment f = fragment();
   std::mt19937_64 rng(tbOptions().seed + 8);
   std::vector<QrBlock> blocks = denseMix(rng, 1);
@@ -304,7 +314,7 @@ TEST(QrEngine, ManyInFlightRandomArrivalAndBackPressure) {
   finish(f);
 }
 
-TEST(QrEngine, FramingErrors) {
+TEST(FGA_QR_SUITE, FramingErrors) {
   // Each faulty frame is answered with header | bit 18, status with the framing (or bad
   // shape) bit, cycles; the next block is eliminated normally.
   QrVerifyFragment f = fragment();
@@ -340,12 +350,12 @@ TEST(QrEngine, FramingErrors) {
   finish(f);
 }
 
-TEST(QrEngine, ResetMidBlockThenCorrectBlock) {
+TEST(FGA_QR_SUITE, ResetMidBlockThenCorrectBlock) {
   QrVerifyFragment f = fragment();
   std::mt19937_64 rng(tbOptions().seed + 10);
   const std::vector<QrItem> first = qrItemsFromBlocks({randomDenseBlock(rng, 39, 31, 30), randomDenseBlock(rng, 39, 31, 30)});
   QrRunConfig cfg = baseConfig(10);
-  QrSim<Vfga_qr_engine> sim(cfg);
+  QrSim<QrModel> sim(cfg);
   sim.setStatic(cfg.lane_limit);
   sim.reset();
   // In the middle of the second block's input (the first in flight), then after all
@@ -363,7 +373,7 @@ TEST(QrEngine, ResetMidBlockThenCorrectBlock) {
   finish(f);
 }
 
-TEST(QrEngine, LaneLimit) {
+TEST(FGA_QR_SUITE, LaneLimit) {
   // lane_limit_i caps the lanes per job: the words must not change, only the cycles.
   QrVerifyFragment f = fragment();
   std::mt19937_64 rng(tbOptions().seed + 12);
@@ -379,7 +389,10 @@ TEST(QrEngine, LaneLimit) {
   finish(f);
 }
 
-TEST(QrEngine, MutantsAreCaught) {
+TEST(FGA_QR_SUITE, MutantsAreCaught) {
+#ifdef FGA_QR_NETLIST
+  GTEST_SKIP() << "the netlist is made without the mutants";
+#endif
   QrVerifyFragment f = fragment();
   std::mt19937_64 rng(tbOptions().seed + 11);
   std::vector<QrBlock> blocks = denseMix(rng, 1);
@@ -392,7 +405,7 @@ TEST(QrEngine, MutantsAreCaught) {
     cfg.max_in_flight = 0;
     cfg.stop_on_mismatch = mutant == 0;
     cfg.watchdog_cycles = 30000;
-    QrSim<Vfga_qr_engine> sim(cfg);
+    QrSim<QrModel> sim(cfg);
     sim.setStatic(cfg.lane_limit);
     sim.reset();
     const QrRunStats s = runQrItems(sim, items, cfg);
