@@ -103,8 +103,13 @@ def report(results, doc):
                   "Every output word of every block compared bit for bit with the FP32 "
                   "model (`qrBlockEngineFp32`); the words compared are counted against the "
                   "number expected.", "",
-                  md_table(["key", "value"], [[k, json.dumps(v)] for k, v in sorted(q.items())]),
-                  ""]
+                  "Totals: %d blocks, %d words compared, %d mismatches, %d of %d mutants caught." % (
+                      q["blocks"], q["words_compared"], q["mismatches"], q["mutants_caught"],
+                      q["mutants"]), "",
+                  md_table(["test", "blocks", "words compared", "mismatches", "mutants caught"],
+                           [[t["test"], t["blocks"], t["words_compared"], t["mismatches"],
+                             "%d / %d" % (t["mutants_caught"], t["mutants"]) if t["mutants"] else ""]
+                            for t in q.get("tests", [])]), ""]
     qe = os.path.join(results, "qr_engine.json")
     if os.path.exists(qe):
         cfgs = json.load(open(qe))["configs"]
