@@ -61,6 +61,11 @@ package fga_pkg;
   localparam int unsigned MUT_QR_SWAP_PAIR    = 20;  // tree level 2 pairs (P01, P45), (P23, P67)
   localparam int unsigned MUT_QR_LATE         = 21;  // pivot evaluated before its last update
   localparam int unsigned MUT_QR_TAG          = 22;  // output header carries another context's tag
+  // Chain solver mutants (rtl/mem/, rtl/bsub/, rtl/top/).
+  localparam int unsigned MUT_BSUB_ORDER      = 30;  // back substitution: R part in increasing c
+  localparam int unsigned MUT_BSUB_STALE      = 31;  // back substitution: T part uses this keyframe's delta
+  localparam int unsigned MUT_ASM_ROW         = 32;  // assembly: two factor rows swapped
+  localparam int unsigned MUT_TAU_ROW         = 33;  // tau row written one row off
 
   // ---------------------------------------------------------------------------
   // QR engine
@@ -77,6 +82,13 @@ package fga_pkg;
   localparam int unsigned QR_ADD_LAT   = 6;
   localparam int unsigned QR_SQRT_LAT  = 15;
   localparam int unsigned QR_DIV_LAT   = 14;
+
+  // ---------------------------------------------------------------------------
+  // Chain solver (docs/architecture.md "Chain solver")
+  // ---------------------------------------------------------------------------
+  localparam int unsigned CHAIN_N      = 15;   // state dimension: [dtheta dp dv dba dbg]
+  // Bayes-net memory: words per keyframe (R upper rows, T rows, d), docs/architecture.md.
+  localparam int unsigned BN_STRIDE    = 360;
 
   // Lane operations (fga_qr_lane).
   typedef enum logic [2:0] {

@@ -197,3 +197,11 @@ foreach(nu 1 2 4 5 8)
   fga_qr_engine_model(bench_fga_qr_sweep Vqr_sweep_nu${nu} -GNU=${nu} -GLanes=8 -GContexts=4 -GGroups=1)
 endforeach()
 fga_qr_engine_model(bench_fga_qr_sweep Vqr_sweep_nu8g2 -GNU=8 -GLanes=8 -GContexts=4 -GGroups=2)
+
+# ---------------------------------------------------------------- chain solver
+# One CMake fragment per block bench in tb/chain/ (back substitution, registers, the
+# whole core); each defines its executables and tests.
+file(GLOB FGA_CHAIN_CMAKE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/chain/*.cmake)
+foreach(fragment ${FGA_CHAIN_CMAKE})
+  include(${fragment})
+endforeach()

@@ -339,6 +339,16 @@ __attribute__((noinline)) std::uint32_t backSubstituteCore(const Fp32Conditional
 
 }  // namespace
 
+std::uint32_t backSubstituteFp32(const Fp32Conditional& conditional, const float* other, float* delta,
+                                 const Fp32Order& order, std::uint32_t* flags) {
+  const int width = checkedWidth(order);
+  FlagScope scope;
+  const std::uint32_t status = backSubstituteCore(conditional, other, delta, width);
+  const std::uint32_t f = scope.finish();
+  if (flags) *flags = f;
+  return status;
+}
+
 float fp32Canary(float a, float b, float c) { return a * b + c; }
 
 float dotFp32(const float* a, const float* b, int n, const Fp32Order& order) {

@@ -102,6 +102,12 @@ struct Fp32Conditional {
   std::array<float, kStateDim> d{};
 };
 
+// Back substitution of one conditional in the order of docs/arithmetic-order.md:
+// delta = R^-1 (d - T other), other = delta of the next keyframe (null for the last
+// keyframe). Returns the status bits (kFp32ZeroDiagonal); *flags, when given, gets the
+// sticky flags of these operations alone (their own scope).
+std::uint32_t backSubstituteFp32(const Fp32Conditional& conditional, const float* other, float* delta,
+                                 const Fp32Order& order = Fp32Order(), std::uint32_t* flags = nullptr);
 struct Fp32Solution {
   std::vector<std::array<float, kStateDim>> delta;
   std::vector<Fp32Conditional> conditionals;
