@@ -7,7 +7,8 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 RTL_SRCS    := rtl/fga_pkg.sv $(sort $(wildcard rtl/*/*.sv))
 # Top-level modules: every module that lint and the Yosys smoke check stand-alone.
 TOPS        := $(sort $(basename $(notdir $(wildcard rtl/fp/fga_fp_add.sv rtl/fp/fga_fp_mul.sv \
-                 rtl/fp/fga_fp_div.sv rtl/fp/fga_fp_sqrt.sv rtl/qr/fga_qr_engine.sv))))
+                 rtl/fp/fga_fp_div.sv rtl/fp/fga_fp_sqrt.sv rtl/qr/fga_qr_engine.sv \
+                 rtl/top/fga_top.sv))))
 PY          ?= python3
 DATASET     ?= walking
 TEST        ?=
@@ -47,17 +48,17 @@ yosys-smoke: deps ## Yosys elaboration check (hierarchy, proc, check -assert) of
 	done
 
 test: lint yosys-smoke build ## everything CI runs: lint, Yosys smoke, all tests
-	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify
+	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify $(RESULTS)/chain_verify
 	cd $(BUILD) && ctest -j$(JOBS) --output-on-failure
 	$(PY) scripts/results.py merge-fp $(RESULTS)
 
 test-long: build ## the FP unit and QR engine benches with 100x more vectors
-	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify
+	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify $(RESULTS)/chain_verify
 	cd $(BUILD) && FGA_SCALE=100 ctest -j$(JOBS) -L "fp|qr" --output-on-failure
 	$(PY) scripts/results.py merge-fp $(RESULTS)
 
 sim: build ## the RTL regression (list in sim/regress.list)
-	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify
+	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify $(RESULTS)/chain_verify
 	cd $(BUILD) && ctest -j$(JOBS) --output-on-failure -R "$$(paste -sd'|' ../sim/regress.list)"
 	$(PY) scripts/results.py merge-fp $(RESULTS)
 
@@ -99,7 +100,7 @@ demo: build ## the main job (for now: the FP32 units and the QR engine on LIO bl
 	@echo "through the four FP32 units and the LIO windows' elimination blocks through the"
 	@echo "QR engine (Verilated RTL), and checks every result against the host CPU and the"
 	@echo "FP32 model."
-	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify
+	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify $(RESULTS)/chain_verify
 	@for unit in add mul div sqrt; do \
 	  exe=$(BUILD)/bin/tb_fga_fp_$$unit; test -x $$exe || continue; \
 	  echo "== fga_fp_$$unit"; \

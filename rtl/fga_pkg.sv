@@ -142,6 +142,116 @@ package fga_pkg;
   endfunction
   /* verilator lint_on UNUSEDSIGNAL */
 
+  // ---------------------------------------------------------------------------
+  // Record types of the input stream (docs/stream-format.md): value words, the rows
+  // that carry a column, and where a value sits in the record. Column fc: 0..14 on
+  // x_var, 15..29 on x_var+1, REC_RHS for b. A tau is laid out as a linear prior.
+  // ---------------------------------------------------------------------------
+  localparam logic [2:0] REC_PRIOR   = 3'd1;
+  localparam logic [2:0] REC_GPS     = 3'd2;
+  localparam logic [2:0] REC_LIDAR   = 3'd3;
+  localparam logic [2:0] REC_IMU     = 3'd4;
+  localparam logic [2:0] REC_BIAS    = 3'd5;
+  localparam logic [2:0] REC_DAMPING = 3'd6;
+  localparam logic [2:0] REC_LINEAR  = 3'd7;
+  localparam logic [4:0] REC_RHS     = 5'd31;
+
+  // Rows a record type must have (0: a linear prior, 1..15 free).
+  function automatic logic [4:0] rec_fixed_rows(input logic [2:0] rtype);
+    unique case (rtype)
+      REC_PRIOR, REC_DAMPING: rec_fixed_rows = 5'd15;
+      REC_GPS:                rec_fixed_rows = 5'd3;
+      REC_LIDAR, REC_BIAS:    rec_fixed_rows = 5'd6;
+      REC_IMU:                rec_fixed_rows = 5'd9;
+      default:                rec_fixed_rows = 5'd0;
+    endcase
+  endfunction
+
+  function automatic logic rec_binary(input logic [2:0] rtype);
+    rec_binary = (rtype == REC_LIDAR) || (rtype == REC_IMU) || (rtype == REC_BIAS);
+  endfunction
+
+  // Start of row r of a trapezoid whose row r holds columns r..14 and b: 16r - r(r-1)/2.
+  function automatic logic [8:0] trap_row(input logic [3:0] r);
+    logic [8:0] rr;
+    rr       = {5'd0, r};
+    trap_row = 9'((rr << 4) - ((rr * (rr - 9'd1)) >> 1));
+  endfunction
+
+  // Value words of a record (its header word not counted).
+  function automatic logic [8:0] rec_payload(input logic [2:0] rtype, input logic [4:0] rows);
+    unique case (rtype)
+      REC_PRIOR:   rec_payload = 9'd96;
+      REC_GPS:     rec_payload = 9'd12;
+      REC_LIDAR:   rec_payload = 9'd78;
+      REC_IMU:     rec_payload = 9'd225;
+      REC_BIAS:    rec_payload = 9'd18;
+      REC_DAMPING: rec_payload = 9'd15;
+      default:     rec_payload = (rows >= 5'd15) ? 9'd135 : trap_row(rows[3:0]);
+    endcase
+  endfunction
+
+  // The rows (bit r) of a record of `rows` rows that carry column fc.
+  // upto / have are 16 bits so that fc = 14 and rows = 15 shift in range; bit 15 unused.
+  /* verilator lint_off UNUSEDSIGNAL */
+  function automatic logic [14:0] rec_col_mask(input logic [2:0] rtype, input logic [4:0] rows,
+                                               input logic [4:0] fc);
+    logic        rhs;
+    logic [15:0] upto;  // rows 0..fc
+    logic [15:0] have;  // rows 0..rows-1
+    rhs  = (fc == REC_RHS);
+    upto = (16'd1 << (fc + 5'd1)) - 16'd1;
+    have = (16'd1 << rows) - 16'd1;
+    rec_col_mask = 15'd0;
+    unique case (rtype)
+      REC_PRIOR: begin
+        if (rhs) rec_col_mask = 15'h7FFF;
+        else if (fc < 5'd6) rec_col_mask = 15'h003F;
+        else if (fc < 5'd9) rec_col_mask = 15'h01C0;
+        else if (fc < 5'd15) rec_col_mask = 15'h7E00;
+      end
+      REC_GPS:   if (rhs || (fc >= 5'd3 && fc < 5'd6)) rec_col_mask = 15'h0007;
+      REC_LIDAR: if (rhs || fc < 5'd6 || (fc >= 5'd15 && fc < 5'd21)) rec_col_mask = 15'h003F;
+      REC_IMU:   if (rhs || fc < 5'd24) rec_col_mask = 15'h01FF;
+      REC_BIAS: begin
+        if (rhs) rec_col_mask = 15'h003F;
+        else if (fc >= 5'd9 && fc < 5'd15) rec_col_mask = 15'd1 << (fc - 5'd9);
+        else if (fc >= 5'd24 && fc < 5'd30) rec_col_mask = 15'd1 << (fc - 5'd24);
+      end
+      REC_DAMPING: if (!rhs && fc < 5'd15) rec_col_mask = 15'd1 << fc;
+      REC_LINEAR: begin
+        if (rhs) rec_col_mask = have[14:0];
+        else if (fc < 5'd15) rec_col_mask = upto[14:0] & have[14:0];
+      end
+      default: rec_col_mask = 15'd0;
+    endcase
+  endfunction
+  /* verilator lint_on UNUSEDSIGNAL */
+
+  // Where the value of (row r, column fc) sits in a record's payload (fc in the mask).
+  function automatic logic [8:0] rec_offset(input logic [2:0] rtype, input logic [3:0] r,
+                                            input logic [4:0] fc);
+    logic       rhs;
+    logic [8:0] rr;
+    logic [8:0] cc;
+    rhs = (fc == REC_RHS);
+    rr  = {5'd0, r};
+    cc  = {4'd0, fc};
+    unique case (rtype)
+      REC_PRIOR: begin
+        if (r < 4'd6)      rec_offset = 9'(rr * 9'd7 + (rhs ? 9'd6 : cc));
+        else if (r < 4'd9) rec_offset = 9'(9'd42 + (rr - 9'd6) * 9'd4 + (rhs ? 9'd3 : cc - 9'd6));
+        else               rec_offset = 9'(9'd54 + (rr - 9'd9) * 9'd7 + (rhs ? 9'd6 : cc - 9'd9));
+      end
+      REC_GPS:     rec_offset = 9'(rr * 9'd4 + (rhs ? 9'd3 : cc - 9'd3));
+      REC_LIDAR:   rec_offset = 9'(rr * 9'd13 + (rhs ? 9'd12 : (cc < 9'd6 ? cc : cc - 9'd9)));
+      REC_IMU:     rec_offset = 9'(rr * 9'd25 + (rhs ? 9'd24 : cc));
+      REC_BIAS:    rec_offset = 9'(rr * 9'd3 + (rhs ? 9'd2 : (cc < 9'd15 ? 9'd0 : 9'd1)));
+      REC_DAMPING: rec_offset = rr;
+      default:     rec_offset = 9'(trap_row(r) + (rhs ? 9'd15 : cc) - rr);
+    endcase
+  endfunction
+
   // Stage i (0-based) of a unit with NumCuts cut points holds a register when the
   // unit's depth covers it. Cuts are listed by priority: cut 0 is filled first.
   function automatic logic cut_present(input int unsigned depth, input int unsigned cut);

@@ -32,7 +32,29 @@ def load_rows(results):
     return sorted(rows.values(), key=lambda r: (r["name"], order.get(r["netlist"], 9)))
 
 
+def merge_chain(results):
+    """chain_verify/*.json (one per problem the end-to-end bench solved) -> chain_verify.json."""
+    frags = sorted(glob.glob(os.path.join(results, "chain_verify", "*.json")))
+    if not frags:
+        return
+    tot = {"problems": 0, "words": 0, "mismatches": 0, "tests": {}}
+    for path in frags:
+        with open(path) as f:
+            frag = json.loads(f.read())
+        test = os.path.basename(path).rsplit("_", 1)[0]
+        t = tot["tests"].setdefault(test, {"problems": 0, "words": 0, "mismatches": 0})
+        for k in ("problems", "words", "mismatches"):
+            tot[k] += frag[k]
+            t[k] += frag[k]
+    out = os.path.join(results, "chain_verify.json")
+    with open(out, "w") as f:
+        json.dump(tot, f, indent=1)
+    print("wrote %s (%d problems, %d words, %d mismatches)" % (
+        out, tot["problems"], tot["words"], tot["mismatches"]))
+
+
 def merge_fp(results):
+    merge_chain(results)
     rows = load_rows(results)
     if not rows:
         print("results.py: no FP bench fragments in %s/fp_verify" % results)
@@ -126,6 +148,70 @@ def report(results, doc):
                              "%.0f" % c["cycles"], "%.0f" % c["lower_bound_cycles"],
                              "%.2f" % c["utilization"], c["vectors"], c["mismatches"],
                              "yes" if c["default"] else ""] for c in cfgs]), ""]
+    cv = os.path.join(results, "chain_verify.json")
+    if os.path.exists(cv):
+        c = json.load(open(cv))
+        parts += ["## Chain solver end to end: verification (`make test`, `tb_fga_top`)", "",
+                  "Every result word of every problem (Δ, residual norm, status; R, T, d in "
+                  "debug mode) compared bit for bit with the FP32 model's "
+                  "`expectedResultStream`, the words compared counted against the number "
+                  "expected; bad problems get their error code and are followed by a good one.",
+                  "", "Totals: %d problems, %d words compared, %d mismatches." % (
+                      c["problems"], c["words"], c["mismatches"]), "",
+                  md_table(["test", "problems", "words compared", "mismatches"],
+                           [[k, v["problems"], v["words"], v["mismatches"]]
+                            for k, v in sorted(c["tests"].items())]), ""]
+    dm = os.path.join(results, "demo.json")
+    if os.path.exists(dm):
+        d = json.load(open(dm))
+        f = lambda v, fmt: "n/a" if v is None else fmt % v
+        parts += ["## The demo: LM fixed-lag smoother with the RTL solving (`make demo`)", "",
+                  "`build/bin/fga-demo --dataset %s --keyframes %d --window %d`; cycles from the "
+                  "core's counters (Verilator), latency at 143 MHz (the paper's clock); speedups "
+                  "are linear solve only, on the same windows, measured in the same run." % (
+                      d["dataset"], d["keyframes"], d["window"]), "",
+                  md_table(["figure", "value"], [
+                      ["RTL solves (mismatching words against the FP32 model)",
+                       "%d (%d of %d)" % (d["solves"], d["mismatches"], d["words_compared"])],
+                      ["trajectory equals the FP32 model's bit for bit",
+                       "yes" if d["trajectory_equals_fp32_model"] else "NO"],
+                      ["cycles per solve (mean) / per full %d-keyframe window" % d["window"],
+                       "%.0f / %.0f" % (d["cycles_per_solve"], d["cycles_per_full_window_solve"])],
+                      ["cycles per keyframe", "%.0f" % d["cycles_per_keyframe"]],
+                      ["latency per solve at 143 MHz", "%.1f us" % d["latency_us_143mhz"]],
+                      ["one %d-keyframe window: cycles (load / eliminate / back-substitute)" %
+                       d["full_window_keyframes"],
+                       "%d (%d / %d / %d) = %.0f us" % (
+                           d["full_window_cycles"], d["full_window_cycles_load"],
+                           d["full_window_cycles_elim"], d["full_window_cycles_bsub"],
+                           d["full_window_latency_us_143mhz"])],
+                      ["RPE RMSE / max, RTL", "%.2f / %.2f cm" % (100 * d["rpe_rmse_m"],
+                                                                100 * d["rpe_max_m"])],
+                      ["RPE RMSE / max, FP64", "%.2f / %.2f cm" % (100 * d["fp64_rpe_rmse_m"],
+                                                                 100 * d["fp64_rpe_max_m"])],
+                      ["ATE RMSE, RTL / FP64", "%.2f / %.2f cm" % (100 * d["ate_rmse_m"],
+                                                                100 * d["fp64_ate_rmse_m"])],
+                      ["FP64 model solve on this CPU (mean)", "%.0f us" % d["cpu_fp64_solve_us"]],
+                      ["GTSAM Cholesky solve", f(d.get("gtsam_solve_us"), "%.0f us")],
+                      ["speedup vs the FP64 model / vs GTSAM (linear solve only)",
+                       "%s / %s" % (f(d.get("speedup_vs_cpu"), "%.2fx"),
+                                    f(d.get("speedup_vs_gtsam"), "%.2fx"))],
+                      ["memory words, sparse block memory / dense A_b (%d keyframes)" %
+                       d["memory_window_keyframes"],
+                       "%d / %d" % (d["memory_words_sparse"], d["memory_words_dense"])],
+                      ["simulation speed", "%.0f cycles/s" % d["sim_cycles_per_s"]],
+                  ]), ""]
+    if os.path.exists(sy):
+        tops = [m for m in json.load(open(sy))["modules"] if m["name"] == "fga_top"]
+        if tops:
+            t = tops[-1]
+            parts += ["## fga_top beside the paper (ICCAD 2022, Table 1, Zynq-7000 ZC706)", "",
+                      "Ours: Yosys 0.23 `synth_xilinx -family xc7` (`make synth`), not Vivado; "
+                      "the paper's figures are Vivado HLS on xc7z045.", "",
+                      md_table(["design", "LUT", "FF", "BRAM", "DSP"],
+                               [["paper (HLS)", 184990, 211895, 163, 473],
+                                ["fga_top %s" % t["config"], t["lut"], t["ff"], t["bram"],
+                                 t["dsp"]]]), ""]
     models = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(results, "model_*.json")))]
     if models:
         parts += ["## Golden model, LM fixed-lag smoother (`make bench`, or "

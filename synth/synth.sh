@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# make synth: Yosys synth_xilinx (xc7) of each FP unit at its default configuration and
-# of the QR engine at the configurations in QR_CONFIGS.
+# make synth: Yosys synth_xilinx (xc7) of each FP unit at its default configuration, of
+# the QR engine at the configurations in QR_CONFIGS and of fga_top (the whole accelerator)
+# at TOP_CONFIGS.
 # Writes RESULTS/synth/<module>[_<config>].{log,stat.json} and RESULTS/synth.json.
 #   synth/synth.sh RESULTS_DIR
-# UNITS (default: the four FP units) and QR_CONFIGS (default below; "" skips the engine,
-# whose default configuration takes Yosys the better part of an hour) select what runs.
+# UNITS (default: the four FP units), QR_CONFIGS and TOP_CONFIGS (defaults below; ""
+# skips them: the engine's default configuration and fga_top take Yosys the better part
+# of an hour each) select what runs; synth.json keeps the entries of earlier runs that
+# this run did not redo.
 # Logic levels: cells (LUT, MUXF7/8, CARRY4) on the longest path between flip-flops
 # or ports, from `ltp -noff` after deleting flip-flops and DSP/RAM blocks (ltp does
 # not treat FDRE as a flip-flop, so registers must go first).
@@ -52,10 +55,32 @@ for cfg in ${QR_CONFIGS-small:NU=1,Lanes=2,Contexts=2 default:}; do
   levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
   rows+=("fga_qr_engine|${params:-default}|$out/fga_qr_engine_$name.stat.json|$levels")
 done
+# The accelerator top: "name:param=value,..." as for the engine.
+top_srcs="rtl/fga_pkg.sv $(ls rtl/fp/*.sv rtl/qr/*.sv rtl/mem/*.sv rtl/bsub/*.sv rtl/top/*.sv | tr '\n' ' ')"
+for cfg in ${TOP_CONFIGS-default:}; do
+  name=${cfg%%:*}
+  params=${cfg#*:}
+  chparam=""
+  [ -n "$params" ] && chparam="chparam $(echo "$params" | sed -E 's/([A-Za-z]+)=([0-9]+)/-set \1 \2/g; s/,/ /g') fga_top;"
+  log="$out/fga_top_$name.log"
+  echo "synth fga_top ($name: ${params:-RTL defaults})"
+  yosys -l "$log" -p "read_verilog -sv $top_srcs; $chparam hierarchy -check -top fga_top; \
+    proc; check -assert; chformal -remove; \
+    synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut; \
+    tee -q -o $out/fga_top_$name.stat.json stat -json; \
+    delete t:FD* t:DSP48E1 t:RAMB18E1 t:RAMB36E1 t:RAM*; ltp -noff" >/dev/null || {
+      echo "synth.sh: yosys failed on fga_top ($name), see $log" >&2; exit 1; }
+  levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
+  rows+=("fga_top|${params:-default}|$out/fga_top_$name.stat.json|$levels")
+done
 python3 - "$results/synth.json" "${rows[@]}" <<'PY'
 import json, sys
 out, rows = sys.argv[1], sys.argv[2:]
 mods = []
+try:
+    earlier = json.load(open(out))["modules"]
+except (OSError, ValueError, KeyError):
+    earlier = []
 for r in rows:
     name, config, stat, levels = r.split("|")
     cells = json.load(open(stat))["design"]["num_cells_by_type"]
@@ -67,6 +92,8 @@ for r in rows:
                  "carry4": count("CARRY4"), "muxf7_f8": count("MUXF7", "MUXF8"),
                  "lutram": count("RAM32", "RAM64", "RAM128", "RAM256"),
                  "logic_levels": int(levels) if levels else None})
+redone = {(m["name"], m["config"]) for m in mods}
+mods = [m for m in earlier if (m["name"], m["config"]) not in redone] + mods
 json.dump({"tool": "Yosys 0.23 synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut",
            "modules": mods}, open(out, "w"), indent=1)
 for m in mods:

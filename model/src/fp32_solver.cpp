@@ -555,10 +555,12 @@ void stepFp32(const std::vector<RowSourceF>& parts, bool hasOther, int width, bo
       (*tauNext)[r * (kN + 1) + kN] = at(kN + r, rhs);
     }
     if (skip) {
+      // tau's declared structure is its whole trapezoid (row r: columns r..14 and the
+      // rhs), whatever the block's pattern left: the chain solver's assembly
+      // (rtl/mem/fga_chain_assemble.sv) declares it so without tracking the pattern.
       tauNextPattern->assign(std::size_t(pass) * (kN + 1), 0);
       for (int r = 0; r < pass; ++r) {
-        for (int c = r; c < kN; ++c) (*tauNextPattern)[r * (kN + 1) + c] = nzAt(kN + r, kN + c);
-        (*tauNextPattern)[r * (kN + 1) + kN] = nzAt(kN + r, rhs);
+        for (int c = r; c <= kN; ++c) (*tauNextPattern)[r * (kN + 1) + c] = 1;
       }
     }
   }

@@ -53,6 +53,7 @@ const char* streamErrorName(StreamError e) {
     case StreamError::kBadDamping: return "bad damping";
     case StreamError::kOutsidePattern: return "non-zero outside the record pattern";
     case StreamError::kBadFactor: return "bad factor shape";
+    case StreamError::kCapacity: return "more than the core holds";
   }
   return "?";
 }
@@ -125,6 +126,14 @@ StreamError writeStream(const LinearWindow& w, StreamHeader h, std::vector<AxisW
 
 StreamError readStream(const std::vector<AxisWord>& in, std::size_t* pos, LinearWindow* window,
                        StreamHeader* header, int maxKeyframes) {
+  StreamLimits limits;
+  limits.max_keyframes = maxKeyframes;
+  return readStream(in, pos, window, header, limits);
+}
+
+StreamError readStream(const std::vector<AxisWord>& in, std::size_t* pos, LinearWindow* window,
+                       StreamHeader* header, const StreamLimits& limits) {
+  const int maxKeyframes = limits.max_keyframes;
   std::size_t p = *pos;
   // On error: drain through the next TLAST (or to the end).
   auto fail = [&in, &p, pos](StreamError e, bool lastSeen) {
@@ -156,7 +165,8 @@ StreamError readStream(const std::vector<AxisWord>& in, std::size_t* pos, Linear
   if (h.version != kStreamVersion) return fail(StreamError::kBadVersion, lastSeen);
   h.keyframes = int(hw[1]);
   if (hw[1] < 1 || hw[1] > std::uint32_t(maxKeyframes)) return fail(StreamError::kBadKeyframes, lastSeen);
-  if ((hw[2] & ~0x10Fu) != 0 || (hw[2] & 0xFu) > 2u) return fail(StreamError::kUnsupportedMode, lastSeen);
+  if ((hw[2] & ~0x10Fu) != 0 || (hw[2] & 0xFu) > 2u || ((limits.supported_modes >> (hw[2] & 0xFu)) & 1u) == 0)
+    return fail(StreamError::kUnsupportedMode, lastSeen);
   h.mode = StreamMode(hw[2] & 0xFu);
   h.debug = (hw[2] & 0x100u) != 0;
   h.lambda = bitsFloat(hw[3]);
@@ -170,6 +180,8 @@ StreamError readStream(const std::vector<AxisWord>& in, std::size_t* pos, Linear
     return fail(StreamError::kEarlyTlast, true);
   }
   int prevVar = 0;
+  int varRows = 0, varRecords = 0;  // of the records at prevVar so far
+  long words = 0;
   for (int rec = 0; rec < h.records; ++rec) {
     std::uint32_t rh = 0;
     if (!take(&rh)) return fail(StreamError::kShortStream, true);
@@ -187,6 +199,14 @@ StreamError readStream(const std::vector<AxisWord>& in, std::size_t* pos, Linear
       return fail(StreamError::kVariableOutOfRange, false);
     if (var < prevVar) return fail(StreamError::kOutOfOrder, false);
     if (f.type == FactorType::kDamping && h.lambda == 0.0f) return fail(StreamError::kBadDamping, false);
+    if (rec == 0 || var != prevVar) varRows = varRecords = 0;
+    varRows += rows;
+    ++varRecords;
+    words += recordWords(f.type, rows) - 1;
+    if ((limits.max_block_rows > 0 && varRows + (var > 0 ? kN : 0) > limits.max_block_rows) ||
+        (limits.max_records_per_keyframe > 0 && varRecords > limits.max_records_per_keyframe) ||
+        (limits.max_words > 0 && words > limits.max_words))
+      return fail(StreamError::kCapacity, false);
     prevVar = var;
     f.var = var;
     f.A = Eigen::MatrixXd::Zero(rows, isBinary(f.type) ? 2 * kN : kN);
@@ -258,6 +278,29 @@ std::vector<AxisWord> writeResultStream(const Fp32Solution& sol, bool debug) {
   out.reserve(words.size());
   for (std::size_t i = 0; i < words.size(); ++i) out.push_back(AxisWord{words[i], i + 1 == words.size()});
   return out;
+}
+
+Fp32Order acceleratorOrder() {
+  Fp32Order order;
+  order.reduction_width = 8;
+  order.skip_structural_zeros = true;
+  return order;
+}
+
+std::vector<AxisWord> expectedResultStream(const std::vector<AxisWord>& in, std::size_t* pos,
+                                           const StreamLimits& limits,
+                                           Fp32Solution* solution, StreamHeader* header,
+                                           StreamError* error) {
+  if (*pos >= in.size()) return {};
+  LinearWindow window;
+  StreamHeader h;
+  const StreamError e = readStream(in, pos, &window, &h, limits);
+  if (header) *header = h;
+  if (error) *error = e;
+  if (e != StreamError::kOk) return {AxisWord{streamErrorStatusWord(e), true}};
+  const Fp32Solution sol = solveChainFp32(window, acceleratorOrder());
+  if (solution) *solution = sol;
+  return writeResultStream(sol, h.debug);
 }
 
 bool readResultStream(const std::vector<AxisWord>& in, int keyframes, bool debug, ResultStream* out) {

@@ -261,5 +261,74 @@ TEST(StreamFormat, LinearizedLioWindowsKeepTheirPattern) {
   }
 }
 
+// The core's limits (docs/stream-format.md, "Capacity"): each one refuses a problem that
+// is otherwise good, at the record that crosses it, and an unsupported mode is refused at
+// the header.
+TEST(StreamFormat, CapacityLimitsAndSupportedModes) {
+  StreamLimits core;
+  core.max_keyframes = 64;
+  core.max_block_rows = 54;
+  core.max_records_per_keyframe = 8;
+  core.max_words = 32768;
+  core.supported_modes = 0x1u;
+  auto readWith = [](const std::vector<AxisWord>& s, const StreamLimits& l) {
+    LinearWindow w;
+    StreamHeader h;
+    std::size_t p = 0;
+    const StreamError e = readStream(s, &p, &w, &h, l);
+    EXPECT_EQ(p, s.size());
+    return e;
+  };
+  const LinearWindow w = window(5, 11, 0.5);
+  const std::vector<AxisWord> s = write(w, 0.5f);
+  EXPECT_EQ(readWith(s, core), StreamError::kOk) << "an LIO window with damping fits";
+  StreamLimits tight = core;
+  tight.max_words = long(streamWords(w)) - 200;  // value words < stream words
+  EXPECT_EQ(readWith(s, tight), StreamError::kCapacity);
+  tight = core;
+  tight.max_block_rows = 53;  // damped inner keyframe: 15 + 3 + 6 + 9 + 6 + 15 = 54 rows
+  EXPECT_EQ(readWith(s, tight), StreamError::kCapacity);
+  tight = core;
+  tight.max_records_per_keyframe = 5;  // prior/GPS/LiDAR/IMU/bias/damping at keyframe 0
+  EXPECT_EQ(readWith(s, tight), StreamError::kCapacity);
+  std::vector<AxisWord> parallel = s;
+  parallel[2].data = 1u;
+  EXPECT_EQ(readWith(parallel, core), StreamError::kUnsupportedMode);
+  StreamLimits all = core;
+  all.supported_modes = 0x7u;
+  EXPECT_EQ(readWith(parallel, all), StreamError::kOk);
+}
+
+// expectedResultStream: the whole answer (what the RTL must send) for a good and a bad
+// problem, one after the other in one stream.
+TEST(StreamFormat, ExpectedResultStream) {
+  const LinearWindow w = window(4, 12);
+  std::vector<AxisWord> s = write(w);
+  s[0].data ^= 0x100u;  // first problem: bad magic
+  const std::vector<AxisWord> good = write(w);
+  s.insert(s.end(), good.begin(), good.end());
+  StreamLimits l;
+  std::size_t pos = 0;
+  StreamError e = StreamError::kOk;
+  const std::vector<AxisWord> bad = expectedResultStream(s, &pos, l, nullptr, nullptr, &e);
+  EXPECT_EQ(e, StreamError::kBadMagic);
+  ASSERT_EQ(bad.size(), 1u);
+  EXPECT_EQ(bad[0].data, streamErrorStatusWord(StreamError::kBadMagic));
+  EXPECT_TRUE(bad[0].last);
+  EXPECT_EQ(pos, good.size());
+  Fp32Solution sol;
+  const std::vector<AxisWord> ok = expectedResultStream(s, &pos, l, &sol, nullptr, &e);
+  EXPECT_EQ(e, StreamError::kOk);
+  EXPECT_EQ(pos, s.size());
+  EXPECT_EQ(ok.size(), std::size_t(4 * kStateDim + 2));
+  const Fp32Solution direct = solveChainFp32(w, acceleratorOrder());
+  EXPECT_EQ(hashFp32Solution(sol), hashFp32Solution(direct));
+  ResultStream rs;
+  ASSERT_TRUE(readResultStream(ok, 4, false, &rs));
+  for (int j = 0; j < 4; ++j)
+    for (int k = 0; k < kStateDim; ++k) EXPECT_EQ(rs.delta[j][k], direct.delta[j][k]);
+  EXPECT_TRUE(expectedResultStream(s, &pos, l).empty()) << "nothing left";
+}
+
 }  // namespace
 }  // namespace fga

@@ -85,11 +85,11 @@ std::vector<QrBlock> traceBlocks(const LinearWindow& w, const std::string& name)
 
 }  // namespace
 
-std::vector<QrBlock> lioTraceBlocks(const std::string& dataset, int keyframes, double lambda,
-                                    std::uint64_t seed, std::string* why) {
+LinearWindow lioWindow(const std::string& dataset, int keyframes, double lambda, std::uint64_t seed,
+                       std::string* why) {
   if (dataset == "kitti-gps" && !haveSharedData()) {
     if (why) *why = "no shared data at " + dataDirectory();
-    return {};
+    return LinearWindow();
   }
   DatasetOptions o;
   o.dataset = dataset;
@@ -101,6 +101,13 @@ std::vector<QrBlock> lioTraceBlocks(const std::string& dataset, int keyframes, d
   const std::vector<State> x = deadReckoning(g);
   LinearWindow w = linearizeWindow(g, WindowSpec{0, p.keyframes(), nullptr}, x);
   if (lambda > 0.0) w = addDamping(w, lambda);
+  return w;
+}
+
+std::vector<QrBlock> lioTraceBlocks(const std::string& dataset, int keyframes, double lambda,
+                                    std::uint64_t seed, std::string* why) {
+  const LinearWindow w = lioWindow(dataset, keyframes, lambda, seed, why);
+  if (w.keyframes == 0) return {};
   return traceBlocks(w, dataset + (lambda > 0.0 ? " damped" : ""));
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fga/linear_system.hpp"
 #include "qr_stream.hpp"
 
 namespace fga::tb {
@@ -19,6 +20,12 @@ QrBlock illConditionedBlock(std::mt19937_64& rng, int rows, int cols, int nElim,
 // Every exactly representable entry times 2^e (ldexp; the block must stay normal).
 QrBlock scaledBlock(const QrBlock& block, int e);
 
+// A linearized LIO window (dataset walking | park | kitti-gps, at dead reckoning;
+// lambda > 0 adds the LM damping rows). keyframes 0: the dataset's own count. Empty
+// (keyframes 0) when the dataset cannot be made (kitti-gps without the shared files):
+// *why says so.
+LinearWindow lioWindow(const std::string& dataset, int keyframes, double lambda, std::uint64_t seed,
+                       std::string* why);
 // The engine-sized blocks of the skip-mode FP32 chain trace of a linearized LIO window
 // (dataset walking | park | kitti-gps, at dead reckoning; lambda > 0 adds the LM
 // damping rows). Empty when the dataset cannot be made (kitti-gps without the shared

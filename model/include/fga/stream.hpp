@@ -54,6 +54,18 @@ enum class StreamError {
   kBadDamping,          // a damping record while lambda == 0, or lambda not finite / < 0
   kOutsidePattern,      // writer: a non-zero outside the record type's pattern
   kBadFactor,           // writer: the factor's A / b shape does not match its type
+  kCapacity,            // more than the core holds: rows or records of one keyframe, memory words
+};
+
+// What one accelerator build holds (docs/stream-format.md, "Capacity"); 0: no limit.
+struct StreamLimits {
+  int max_keyframes = 65535;
+  // Rows of one elimination block: the rows of the records at variable v, plus 15 for
+  // the tau of every v > 0, must not exceed this.
+  int max_block_rows = 0;
+  int max_records_per_keyframe = 0;
+  long max_words = 0;  // value words of all records (record headers not counted)
+  std::uint32_t supported_modes = 0x7u;  // bit m: mode m taken; others are kUnsupportedMode
 };
 
 const char* streamErrorName(StreamError error);
@@ -117,6 +129,8 @@ StreamError writeStream(const LinearWindow& window, StreamHeader header, std::ve
 StreamError readStream(const std::vector<AxisWord>& in, std::size_t* pos, LinearWindow* window,
                        StreamHeader* header, int maxKeyframes = 65535);
 
+StreamError readStream(const std::vector<AxisWord>& in, std::size_t* pos, LinearWindow* window,
+                       StreamHeader* header, const StreamLimits& limits);
 // Words a window takes in the stream (header included).
 std::size_t streamWords(const LinearWindow& window);
 
@@ -149,6 +163,19 @@ struct ResultStream {
   float residual_norm = 0.0f;
   std::uint32_t status = 0;
 };
+// The FP32 order of the accelerator's chain solve: K = 8, structural zeros skipped.
+Fp32Order acceleratorOrder();
+// The accelerator's answer to the problem at in[*pos] as the FP32 model gives it:
+// readStream with the build's limits (its supported modes included); a stream error
+// gives the status word alone; else solveChainFp32 in acceleratorOrder() and
+// writeResultStream.
+// *pos ends after the problem. Empty when no word is left. solution / header, when
+// given, get the solve and the header (solution untouched on an error).
+std::vector<AxisWord> expectedResultStream(const std::vector<AxisWord>& in, std::size_t* pos,
+                                           const StreamLimits& limits,
+                                           Fp32Solution* solution = nullptr,
+                                           StreamHeader* header = nullptr,
+                                           StreamError* error = nullptr);
 // Reads one result of `keyframes` keyframes; false on a short stream or TLAST misplaced.
 bool readResultStream(const std::vector<AxisWord>& in, int keyframes, bool debug, ResultStream* out);
 

@@ -1,0 +1,472 @@
+// fga_chain: the serial chain solver (docs/architecture.md "Chain solver").
+//
+// One problem at a time: the loader takes the stream into the sparse block memory;
+// blocks 0 .. N-1 are assembled into the QR engine one after the other (block j + 1
+// needs tau_{j+1} from block j) and collected into the Bayes-net memory and the tau
+// buffer; then back substitution into the delta memory, and the result stream. A
+// rejected problem goes straight to its status word. Cycle counters per phase.
+module fga_chain #(
+  parameter int unsigned MaxKeyframes   = 64,
+  parameter int unsigned MemWords       = 32768,
+  parameter logic [31:0] SupportedModes = 32'h1,
+  // The QR engine (docs/qr-engine.md). Serial mode keeps one block in flight, so a
+  // few units and two contexts serve it as well as the engine's defaults.
+  parameter int unsigned NU             = 2,
+  parameter int unsigned Lanes          = 8,
+  parameter int unsigned Contexts       = 2
+) (
+  input  logic        clk_i,
+  input  logic        rst_ni,
+  input  logic        start_i,         // take one problem (when idle)
+  input  logic        in_valid_i,
+  output logic        in_ready_o,
+  input  logic [31:0] in_data_i,
+  input  logic        in_last_i,
+  output logic        out_valid_o,
+  input  logic        out_ready_i,
+  output logic [31:0] out_data_o,
+  output logic        out_last_o,
+  output logic        busy_o,
+  output logic        done_o,          // one-cycle pulse: the status word has left
+  output logic [31:0] status_word_o,   // of the last problem
+  output logic [31:0] keyframes_o,     // header words of the current / last problem
+  output logic [31:0] mode_o,
+  output logic [31:0] lambda_o,
+  output logic [31:0] mem_words_o,
+  output logic [31:0] cyc_load_o,
+  output logic [31:0] cyc_elim_o,
+  output logic [31:0] cyc_bsub_o,
+  output logic [31:0] cyc_total_o
+);
+
+  localparam int unsigned MaxRecPerKf = 8;
+  localparam int unsigned MaxRows     = 54;
+  localparam int unsigned KfBits      = $clog2(MaxKeyframes);
+  localparam int unsigned KfNBits     = $clog2(MaxKeyframes + 1);
+  localparam int unsigned RecBits     = $clog2(MaxKeyframes * MaxRecPerKf);
+  localparam int unsigned MemBits     = $clog2(MemWords);
+  localparam int unsigned BnWords     = MaxKeyframes * fga_pkg::BN_STRIDE;
+  localparam int unsigned BnAddrBits  = $clog2(BnWords);
+  localparam int unsigned DlWords     = MaxKeyframes * fga_pkg::CHAIN_N;
+  localparam int unsigned DlAddrBits  = $clog2(DlWords);
+
+  typedef enum logic [2:0] {ChIdle, ChLoad, ChAsm, ChRows, ChCollect, ChResid, ChBsub, ChOut}
+    ch_state_e;
+
+  ch_state_e         state_q, state_d;
+  logic [KfBits-1:0] kf_q, kf_d;
+  logic              asm_done_q, asm_done_d;   // block kf_q fully sent
+  logic              col_done_q, col_done_d;   // block kf_q collected
+  logic [31:0]       cyc_load_q, cyc_elim_q, cyc_bsub_q, cyc_total_q;
+
+  // ---------------------------------------------------------------------------
+  // Blocks
+  // ---------------------------------------------------------------------------
+  logic               ld_start, ld_done, ld_debug;
+  logic [7:0]         ld_error;
+  logic [31:0]        ld_keyframes, ld_mode, ld_lambda, ld_words;
+  logic [KfBits-1:0]  tab_kf;
+  logic [RecBits-1:0] tab_kf_first, tab_rec;
+  logic [3:0]         tab_kf_count;
+  logic [2:0]         tab_type;
+  logic [4:0]         tab_rows;
+  logic [MemBits-1:0] tab_addr;
+  logic               mem_re;
+  logic [MemBits-1:0] mem_addr;
+  logic [31:0]        mem_data;
+  // Busy outputs the sequencer does not need: it waits on the done pulses.
+  /* verilator lint_off UNUSEDSIGNAL */
+  logic               ld_busy, asm_busy, co_busy;
+  logic [31:0]        bs_cycles;        // the chain counts the phase itself
+  /* verilator lint_on UNUSEDSIGNAL */
+
+  fga_chain_loader #(
+    .MaxKeyframes  (MaxKeyframes),
+    .MemWords      (MemWords),
+    .MaxRecPerKf   (MaxRecPerKf),
+    .MaxRows       (MaxRows),
+    .SupportedModes(SupportedModes),
+    .KfBits        (KfBits),
+    .RecBits       (RecBits),
+    .MemBits       (MemBits)
+  ) u_loader (
+    .clk_i      (clk_i),
+    .rst_ni     (rst_ni),
+    .start_i    (ld_start),
+    .in_valid_i (in_valid_i),
+    .in_ready_o (in_ready_o),
+    .in_data_i  (in_data_i),
+    .in_last_i  (in_last_i),
+    .busy_o     (ld_busy),
+    .done_o     (ld_done),
+    .error_o    (ld_error),
+    .keyframes_o(ld_keyframes),
+    .mode_o     (ld_mode),
+    .lambda_o   (ld_lambda),
+    .words_o    (ld_words),
+    .kf_i       (tab_kf),
+    .kf_first_o (tab_kf_first),
+    .kf_count_o (tab_kf_count),
+    .rec_i      (tab_rec),
+    .rec_type_o (tab_type),
+    .rec_rows_o (tab_rows),
+    .rec_addr_o (tab_addr),
+    .mem_re_i   (mem_re),
+    .mem_addr_i (mem_addr),
+    .mem_data_o (mem_data)
+  );
+  assign ld_debug = ld_mode[8];
+
+  logic              asm_start, asm_rows_valid, asm_done, asm_last;
+  logic [6:0]        asm_rows;
+  logic              tau_re;
+  logic [7:0]        tau_raddr;
+  logic [31:0]       tau_rdata;
+  logic              eng_in_valid, eng_in_ready, eng_in_last;
+  logic [31:0]       eng_in_data;
+  logic [4:0]        tau_rows;
+
+  fga_chain_assemble #(
+    .MaxRecPerKf(MaxRecPerKf),
+    .KfBits     (KfBits),
+    .RecBits    (RecBits),
+    .MemBits    (MemBits)
+  ) u_assemble (
+    .clk_i       (clk_i),
+    .rst_ni      (rst_ni),
+    .start_i     (asm_start),
+    .kf_i        (kf_q),
+    .last_i      (asm_last),
+    .tau_rows_i  ((kf_q == '0) ? 5'd0 : tau_rows),
+    .busy_o      (asm_busy),
+    .rows_valid_o(asm_rows_valid),
+    .rows_o      (asm_rows),
+    .done_o      (asm_done),
+    .kf_o        (tab_kf),
+    .kf_first_i  (tab_kf_first),
+    .kf_count_i  (tab_kf_count),
+    .rec_o       (tab_rec),
+    .rec_type_i  (tab_type),
+    .rec_rows_i  (tab_rows),
+    .rec_addr_i  (tab_addr),
+    .mem_re_o    (mem_re),
+    .mem_addr_o  (mem_addr),
+    .mem_data_i  (mem_data),
+    .tau_re_o    (tau_re),
+    .tau_addr_o  (tau_raddr),
+    .tau_data_i  (tau_rdata),
+    .out_valid_o (eng_in_valid),
+    .out_ready_i (eng_in_ready),
+    .out_data_o  (eng_in_data),
+    .out_last_o  (eng_in_last)
+  );
+  assign asm_last = ({{(32 - KfBits){1'b0}}, kf_q} + 32'd1 == ld_keyframes);
+
+  logic        eng_out_valid, eng_out_ready, eng_out_last;
+  logic [31:0] eng_out_data;
+  // The engine's own counters and done pulse: the collector follows its result stream,
+  // and the chain counts its own phases.
+  /* verilator lint_off UNUSEDSIGNAL */
+  logic        eng_done;
+  logic [7:0]  eng_done_tag;
+  logic [31:0] eng_cycles, eng_blocks, eng_lane_busy;
+  /* verilator lint_on UNUSEDSIGNAL */
+
+  fga_qr_engine #(
+    .MaxRows (MaxRows),
+    .MaxCols (31),
+    .NU      (NU),
+    .Lanes   (Lanes),
+    .Contexts(Contexts),
+    .Groups  (1)
+  ) u_engine (
+    .clk_i       (clk_i),
+    .rst_ni      (rst_ni),
+    .in_valid_i  (eng_in_valid),
+    .in_ready_o  (eng_in_ready),
+    .in_data_i   (eng_in_data),
+    .in_last_i   (eng_in_last),
+    .out_valid_o (eng_out_valid),
+    .out_ready_i (eng_out_ready),
+    .out_data_o  (eng_out_data),
+    .out_last_o  (eng_out_last),
+    .done_o      (eng_done),
+    .done_tag_o  (eng_done_tag),
+    .lane_limit_i(4'd0),
+    .cycles_o    (eng_cycles),
+    .blocks_o    (eng_blocks),
+    .lane_busy_o (eng_lane_busy)
+  );
+
+  logic                  co_clear, co_start, co_done;
+  logic                  bn_we;
+  logic [BnAddrBits-1:0] bn_waddr;
+  logic [31:0]           bn_wdata;
+  logic                  tau_we;
+  logic [7:0]            tau_waddr;
+  logic [31:0]           tau_wdata;
+  logic [31:0]           res_total;
+  logic                  res_busy;
+  logic [4:0]            co_flags;
+  logic                  co_rank_def, co_nf_in, co_nf_res, co_engine_error;
+  logic [15:0]           co_first_def;
+
+  fga_chain_collect #(
+    .KfBits    (KfBits),
+    .BnAddrBits(BnAddrBits)
+  ) u_collect (
+    .clk_i          (clk_i),
+    .rst_ni         (rst_ni),
+    .clear_i        (co_clear),
+    .start_i        (co_start),
+    .kf_i           (kf_q),
+    .empty_i        (asm_rows == 7'd0),
+    .busy_o         (co_busy),
+    .done_o         (co_done),
+    .tau_rows_o     (tau_rows),
+    .in_valid_i     (eng_out_valid),
+    .in_ready_o     (eng_out_ready),
+    .in_data_i      (eng_out_data),
+    .in_last_i      (eng_out_last),
+    .bn_we_o        (bn_we),
+    .bn_addr_o      (bn_waddr),
+    .bn_data_o      (bn_wdata),
+    .tau_we_o       (tau_we),
+    .tau_addr_o     (tau_waddr),
+    .tau_data_o     (tau_wdata),
+    .total_o        (res_total),
+    .total_busy_o   (res_busy),
+    .flags_o        (co_flags),
+    .rank_def_o     (co_rank_def),
+    .nonfinite_in_o (co_nf_in),
+    .nonfinite_res_o(co_nf_res),
+    .first_def_o    (co_first_def),
+    .engine_error_o (co_engine_error)
+  );
+
+  logic                  bs_start, bs_busy, bs_done, bs_zero_diag;
+  logic                  bs_bn_re;
+  logic [BnAddrBits-1:0] bs_bn_addr;
+  logic                  dl_we;
+  logic [DlAddrBits-1:0] dl_waddr;
+  logic [31:0]           dl_wdata;
+  logic [4:0]            bs_flags;
+  logic [31:0]           bn_rdata;
+
+  fga_bsub #(
+    .MaxKeyframes(MaxKeyframes),
+    .KfBits      (KfNBits),
+    .BnAddrBits  (BnAddrBits),
+    .DlAddrBits  (DlAddrBits)
+  ) u_bsub (
+    .clk_i      (clk_i),
+    .rst_ni     (rst_ni),
+    .start_i    (bs_start),
+    .keyframes_i(ld_keyframes[KfNBits-1:0]),
+    .busy_o     (bs_busy),
+    .done_o     (bs_done),
+    .bn_re_o    (bs_bn_re),
+    .bn_addr_o  (bs_bn_addr),
+    .bn_data_i  (bn_rdata),
+    .dl_we_o    (dl_we),
+    .dl_addr_o  (dl_waddr),
+    .dl_data_o  (dl_wdata),
+    .flags_o    (bs_flags),
+    .zero_diag_o(bs_zero_diag),
+    .cycles_o   (bs_cycles)
+  );
+
+  logic                  ou_start, ou_busy, ou_done;
+  logic                  ou_bn_re, ou_dl_re;
+  logic [BnAddrBits-1:0] ou_bn_addr;
+  logic [DlAddrBits-1:0] ou_dl_addr;
+  logic [31:0]           dl_rdata;
+  logic [7:0]            ou_error;
+
+  fga_chain_output #(
+    .KfBits    (KfNBits),
+    .BnAddrBits(BnAddrBits),
+    .DlAddrBits(DlAddrBits)
+  ) u_output (
+    .clk_i          (clk_i),
+    .rst_ni         (rst_ni),
+    .start_i        (ou_start),
+    .error_i        (ou_error),
+    .keyframes_i    (ld_keyframes[KfNBits-1:0]),
+    .debug_i        (ld_debug),
+    .total_i        (res_total),
+    .flags_i        (co_flags | bs_flags),
+    .rank_def_i     (co_rank_def),
+    .nonfinite_in_i (co_nf_in),
+    .nonfinite_res_i(co_nf_res),
+    .zero_diag_i    (bs_zero_diag),
+    .first_def_i    (co_first_def),
+    .busy_o         (ou_busy),
+    .done_o         (ou_done),
+    .status_word_o  (status_word_o),
+    .bn_re_o        (ou_bn_re),
+    .bn_addr_o      (ou_bn_addr),
+    .bn_data_i      (bn_rdata),
+    .dl_re_o        (ou_dl_re),
+    .dl_addr_o      (ou_dl_addr),
+    .dl_data_i      (dl_rdata),
+    .out_valid_o    (out_valid_o),
+    .out_ready_i    (out_ready_i),
+    .out_data_o     (out_data_o),
+    .out_last_o     (out_last_o)
+  );
+  assign ou_error = ld_error;
+
+  // ---------------------------------------------------------------------------
+  // Memories: Bayes net (collector writes, back substitution or output reads), delta
+  // (back substitution writes, output reads), tau (collector writes, assembly reads).
+  // ---------------------------------------------------------------------------
+  logic [31:0] bn_mem [BnWords];
+  logic [31:0] dl_mem [DlWords];
+  logic [31:0] tau_mem [256];
+  logic        bn_re;
+  logic [BnAddrBits-1:0] bn_raddr;
+
+  assign bn_re    = bs_busy ? bs_bn_re : ou_bn_re;
+  assign bn_raddr = bs_busy ? bs_bn_addr : ou_bn_addr;
+
+  always_ff @(posedge clk_i) begin
+    if (bn_we) bn_mem[bn_waddr] <= bn_wdata;
+    if (bn_re) bn_rdata <= bn_mem[bn_raddr];
+  end
+  always_ff @(posedge clk_i) begin
+    if (dl_we) dl_mem[dl_waddr] <= dl_wdata;
+    if (ou_dl_re) dl_rdata <= dl_mem[ou_dl_addr];
+  end
+  always_ff @(posedge clk_i) begin
+    if (tau_we) tau_mem[tau_waddr] <= tau_wdata;
+    if (tau_re) tau_rdata <= tau_mem[tau_raddr];
+  end
+
+  // ---------------------------------------------------------------------------
+  // Sequencer
+  // ---------------------------------------------------------------------------
+  always_comb begin
+    state_d    = state_q;
+    kf_d       = kf_q;
+    asm_done_d = asm_done_q || asm_done;
+    col_done_d = col_done_q || co_done;
+    ld_start   = 1'b0;
+    asm_start  = 1'b0;
+    co_clear   = 1'b0;
+    co_start   = 1'b0;
+    bs_start   = 1'b0;
+    ou_start   = 1'b0;
+    unique case (state_q)
+      ChIdle: begin
+        if (start_i) begin
+          ld_start = 1'b1;
+          co_clear = 1'b1;
+          state_d  = ChLoad;
+        end
+      end
+      ChLoad: begin
+        if (ld_done) begin
+          kf_d = '0;
+          if (ld_error != 8'd0) begin
+            ou_start = 1'b1;
+            state_d  = ChOut;
+          end else begin
+            state_d = ChAsm;
+          end
+        end
+      end
+      ChAsm: begin
+        asm_start  = 1'b1;
+        asm_done_d = 1'b0;
+        col_done_d = 1'b0;
+        state_d    = ChRows;
+      end
+      ChRows: begin
+        if (asm_rows_valid) begin
+          co_start = 1'b1;
+          state_d  = ChCollect;
+        end
+      end
+      ChCollect: begin
+        if (asm_done_d && col_done_d) begin
+          if (asm_last) begin
+            state_d = ChResid;
+          end else begin
+            kf_d    = kf_q + KfBits'(1);
+            state_d = ChAsm;
+          end
+        end
+      end
+      ChResid: begin
+        if (!res_busy) begin
+          bs_start = 1'b1;
+          state_d  = ChBsub;
+        end
+      end
+      ChBsub: begin
+        if (bs_done) begin
+          ou_start = 1'b1;
+          state_d  = ChOut;
+        end
+      end
+      ChOut: begin
+        if (ou_done) state_d = ChIdle;
+      end
+      default: state_d = ChIdle;
+    endcase
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      state_q     <= ChIdle;
+      kf_q        <= '0;
+      asm_done_q  <= 1'b0;
+      col_done_q  <= 1'b0;
+      cyc_load_q  <= 32'd0;
+      cyc_elim_q  <= 32'd0;
+      cyc_bsub_q  <= 32'd0;
+      cyc_total_q <= 32'd0;
+    end else begin
+      state_q    <= state_d;
+      kf_q       <= kf_d;
+      asm_done_q <= asm_done_d;
+      col_done_q <= col_done_d;
+      if (state_q == ChIdle && start_i) begin
+        cyc_load_q  <= 32'd0;
+        cyc_elim_q  <= 32'd0;
+        cyc_bsub_q  <= 32'd0;
+        cyc_total_q <= 32'd0;
+      end else begin
+        if (state_q == ChLoad) cyc_load_q <= cyc_load_q + 32'd1;
+        if (state_q == ChAsm || state_q == ChRows || state_q == ChCollect || state_q == ChResid)
+          cyc_elim_q <= cyc_elim_q + 32'd1;
+        if (state_q == ChBsub) cyc_bsub_q <= cyc_bsub_q + 32'd1;
+        if (state_q != ChIdle) cyc_total_q <= cyc_total_q + 32'd1;
+      end
+    end
+  end
+
+  assign busy_o      = (state_q != ChIdle);
+  assign done_o      = ou_done;
+  assign keyframes_o = ld_keyframes;
+  assign mode_o      = ld_mode;
+  assign lambda_o    = ld_lambda;
+  assign mem_words_o = ld_words;
+  assign cyc_load_o  = cyc_load_q;
+  assign cyc_elim_o  = cyc_elim_q;
+  assign cyc_bsub_o  = cyc_bsub_q;
+  assign cyc_total_o = cyc_total_q;
+
+`ifndef YOSYS
+  // The engine never rejects an assembled block, and tau is never read while written.
+  always_ff @(posedge clk_i) begin
+    if (rst_ni) begin
+      assert (!co_engine_error);
+      assert (!(tau_we && tau_re));
+      assert (!(bs_busy && ou_busy && ou_bn_re));
+    end
+  end
+`endif
+
+endmodule
