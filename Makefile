@@ -11,6 +11,8 @@ TOPS        := $(sort $(basename $(notdir $(wildcard rtl/fp/fga_fp_add.sv rtl/fp
                  rtl/top/fga_top.sv))))
 PY          ?= python3
 DATASET     ?= walking
+DEMO_KEYFRAMES ?= 40
+DEMO_WINDOW ?= 10
 TEST        ?=
 
 .PHONY: help deps configure build test test-long lint yosys-smoke sim waves synth bench bench-qr \
@@ -62,10 +64,11 @@ sim: build ## the RTL regression (list in sim/regress.list)
 	cd $(BUILD) && ctest -j$(JOBS) --output-on-failure -R "$$(paste -sd'|' ../sim/regress.list)"
 	$(PY) scripts/results.py merge-fp $(RESULTS)
 
-waves: build ## FST of one test: make waves TEST=FpMul.DirectedSpecialPairs
+waves: build ## FST of one test: make waves TEST=ChainTop.LioWalkingWindow (or FpMul.DirectedSpecialPairs)
 	@test -n "$(TEST)" || { echo "usage: make waves TEST=Suite.Name (see ctest -N in $(BUILD))"; exit 2; }
 	cd $(BUILD) && FGA_TRACE_DIR=$(abspath $(BUILD))/waves ctest -R "^$(TEST)$$" --output-on-failure
-	@ls $(BUILD)/waves/$(TEST).fst && echo "open with: gtkwave $(BUILD)/waves/$(TEST).fst sim/fp_unit.gtkw"
+	@save=sim/fp_unit.gtkw; case "$(TEST)" in Chain*) save=sim/fga_top.gtkw;; esac; \
+	  ls $(BUILD)/waves/$(TEST).fst && echo "open with: gtkwave $(BUILD)/waves/$(TEST).fst $$save"
 
 synth: deps ## Yosys synth_xilinx of each unit: build/results/synth.json, docs/results.md
 	bash synth/synth.sh $(RESULTS)
@@ -95,22 +98,16 @@ plots: model ## trajectory and per-keyframe error plots (PNG in build/results)
 	done
 	$(PY) scripts/plot_model.py --results $(RESULTS)
 
-demo: build ## the main job (for now: the FP32 units and the QR engine on LIO blocks)
-	@echo "fgacc demo: the whole chain solve is not built yet; this streams operand pairs"
-	@echo "through the four FP32 units and the LIO windows' elimination blocks through the"
-	@echo "QR engine (Verilated RTL), and checks every result against the host CPU and the"
-	@echo "FP32 model."
-	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify $(RESULTS)/chain_verify
-	@for unit in add mul div sqrt; do \
-	  exe=$(BUILD)/bin/tb_fga_fp_$$unit; test -x $$exe || continue; \
-	  echo "== fga_fp_$$unit"; \
-	  $$exe --gtest_filter='*RandomMix*:*FullThroughput*' --gtest_brief=1 | grep -v '^\[' || exit 1; \
-	done
-	$(PY) scripts/results.py merge-fp $(RESULTS)
-	$(PY) scripts/results.py summary-fp $(RESULTS)
-	@echo "== fga_qr_engine: blocks of walking, park and kitti-gps windows (cycles = engine clock)"
-	@$(BUILD)/bin/tb_fga_qr_engine --gtest_filter='QrEngine.Lio*:QrEngine.DampedBlocks' \
-	  --gtest_brief=1 | grep -v '^\[' || exit 1
+demo: build ## the main job: the LIO smoother with the RTL solving (DATASET=walking|park|kitti-gps)
+	@echo "fgacc demo: the $(DATASET) profile, LM fixed-lag smoother, every linear solve by the"
+	@echo "Verilated fga_top (RTL), beside the FP32 model and the FP64 solver."
+	@mkdir -p $(RESULTS)/demo_gtsam
+	@$(PY) bench/gtsam_baseline.py --model $(BUILD)/bin/fga-model --dataset $(DATASET) \
+	  --keyframes $(DEMO_WINDOW) --out $(RESULTS)/demo_gtsam >/dev/null; rc=$$?; \
+	  [ $$rc = 0 ] || [ $$rc = 77 ] || echo "make demo: GTSAM baseline failed (rc $$rc); speedup vs GTSAM not given"
+	$(BUILD)/bin/fga-demo --dataset $(DATASET) --keyframes $(DEMO_KEYFRAMES) --window $(DEMO_WINDOW) \
+	  --gtsam $(RESULTS)/demo_gtsam/gtsam_$(DATASET).json --out $(RESULTS)
+	$(PY) scripts/plot_demo.py --results $(RESULTS)
 
 report: ## regenerate docs/results.md from build/results/*.json
 	$(PY) scripts/results.py report $(RESULTS) docs/results.md

@@ -14,6 +14,7 @@
 #include <deque>
 #include <functional>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -314,7 +315,7 @@ class ChainBench {
  private:
   void runAxil() {
     for (int i = 0; i < 10000 && !axil_.idle(); ++i) cycle(nullptr);
-    EXPECT_TRUE(axil_.idle()) << "AXI4-Lite transaction hung";
+    if (!axil_.idle()) throw std::runtime_error("AXI4-Lite transaction hung (10,000 cycles)");
   }
   std::mt19937_64 rng_;
   ChainTiming timing_;

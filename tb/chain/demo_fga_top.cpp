@@ -35,16 +35,19 @@ struct Options {
   int full_window = 30;  // the one-off 30-keyframe solve for the cycle figure (0: skip)
   std::uint64_t seed = 1;
   std::string out = "build/results";
+  std::string gtsam;  // gtsam_<dataset>.json of bench/gtsam_baseline.py (empty: out/)
 };
 
 void usage(std::ostream& os) {
   os << "usage: fga-demo [--dataset walking|park|kitti-gps] [--keyframes N] [--window W]\n"
-        "                [--full-window K] [--seed S] [--out DIR]\n"
+        "                [--full-window K] [--seed S] [--out DIR] [--gtsam FILE]\n"
         "Runs the LIO fixed-lag smoother over the first N keyframes (default 24) with a\n"
         "window of W keyframes (default 10), the Verilated fga_top solving every linear\n"
         "system, beside the FP32 model and the FP64 chain solver; then one K-keyframe\n"
         "window (default 30, 0: skip) through the RTL for the cycle figure. Writes\n"
-        "DIR/demo.json (default build/results) and the trajectories as TUM files.\n";
+        "DIR/demo.json (default build/results) and the trajectories as TUM files.\n"
+        "--gtsam FILE: bench/gtsam_baseline.py's JSON for the GTSAM solve time (default\n"
+        "DIR/gtsam_<dataset>.json; absent: not given).\n";
 }
 
 [[noreturn]] void usageError(const std::string& msg) {
@@ -83,6 +86,8 @@ Options parse(int argc, char** argv) {
       o.seed = std::uint64_t(integer(0));
     } else if (a == "--out") {
       o.out = value();
+    } else if (a == "--gtsam") {
+      o.gtsam = value();
     } else {
       usageError("unknown option '" + a + "'");
     }
@@ -155,8 +160,8 @@ std::string num(double v) {
   return s.str();
 }
 
-double readGtsamCholeskyUs(const std::string& dir, const std::string& dataset) {
-  std::ifstream f(dir + "/gtsam_" + dataset + ".json");
+double readGtsamCholeskyUs(const std::string& path) {
+  std::ifstream f(path);
   if (!f) return NAN;
   const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   const std::size_t at = text.find("\"chol_solve_us\"");
@@ -278,7 +283,8 @@ int main(int argc, char** argv) {
     const double cps = st.solves ? double(st.cycles) / double(st.solves) : 0.0;
     const double cps_full = st.full_solves ? double(st.full_cycles) / double(st.full_solves) : cps;
     const double latency_us = cps / 143.0;
-    const double gtsam_us = readGtsamCholeskyUs(o.out, o.dataset);
+    const double gtsam_us =
+        readGtsamCholeskyUs(o.gtsam.empty() ? o.out + "/gtsam_" + o.dataset + ".json" : o.gtsam);
     const double sim_rate = st.sim_s > 0 ? double(st.sim_cycles) / st.sim_s : 0.0;
 
     std::filesystem::create_directories(o.out);
