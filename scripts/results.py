@@ -161,11 +161,14 @@ def report(results, doc):
                   md_table(["test", "problems", "words compared", "mismatches"],
                            [[k, v["problems"], v["words"], v["mismatches"]]
                             for k, v in sorted(c["tests"].items())]), ""]
-    dm = os.path.join(results, "demo.json")
-    if os.path.exists(dm):
+    demos = sorted(glob.glob(os.path.join(results, "demo_*.json")))
+    if not demos and os.path.exists(os.path.join(results, "demo.json")):
+        demos = [os.path.join(results, "demo.json")]
+    for dm in demos:
         d = json.load(open(dm))
         f = lambda v, fmt: "n/a" if v is None else fmt % v
-        parts += ["## The demo: LM fixed-lag smoother with the RTL solving (`make demo`)", "",
+        parts += ["## The demo on %s: LM fixed-lag smoother with the RTL solving (`make demo "
+                  "DATASET=%s`)" % (d["dataset"], d["dataset"]), "",
                   "`build/bin/fga-demo --dataset %s --keyframes %d --window %d`; cycles from the "
                   "core's counters (Verilator), latency at 143 MHz (the paper's clock); speedups "
                   "are linear solve only, on the same windows, measured in the same run." % (

@@ -1,8 +1,8 @@
 #pragma once
 // Simulation control shared by the RTL benches: owns the Verilator context, the
 // model, the clock, the reset and FST tracing. Arguments reach Verilator before the
-// model is built: random initial values in every unreset register
-// (+verilator+rand+reset+2), seeded per run; +fga_mutant=N selects a mutant in
+// model is built: random initial values in every unreset register (randReset(2)),
+// seeded per run; +fga_mutant=N selects a mutant in
 // benches built with FGA_MUTANTS.
 //
 //   RtlSim<Vtop> sim(seed, traceFile);        // traceFile "": no waveform
@@ -26,7 +26,9 @@ class RtlSim {
       : ctx_(std::make_unique<VerilatedContext>()) {
     ctx_->randReset(2);
     ctx_->randSeed(static_cast<int>(seed % 0x7FFFFFFF + 1));
-    args_ = {"fga_bench", "+verilator+rand+reset+2", "+fga_mutant=" + std::to_string(mutant)};
+    // randReset(2) does what +verilator+rand+reset+2 would; the plusarg itself fails
+    // Verilator 5.006's parser when a second model is built in the same process.
+    args_ = {"fga_bench", "+fga_mutant=" + std::to_string(mutant)};
     std::vector<const char*> argv;
     for (const auto& a : args_) argv.push_back(a.c_str());
     ctx_->commandArgs(static_cast<int>(argv.size()), argv.data());

@@ -45,7 +45,8 @@ void usage(std::ostream& os) {
         "window of W keyframes (default 10), the Verilated fga_top solving every linear\n"
         "system, beside the FP32 model and the FP64 chain solver; then one K-keyframe\n"
         "window (default 30, 0: skip) through the RTL for the cycle figure. Writes\n"
-        "DIR/demo.json (default build/results) and the trajectories as TUM files.\n"
+        "DIR/demo.json and DIR/demo_<dataset>.json (default build/results) and the\n"
+        "trajectories as TUM files.\n"
         "--gtsam FILE: bench/gtsam_baseline.py's JSON for the GTSAM solve time (default\n"
         "DIR/gtsam_<dataset>.json; absent: not given).\n";
 }
@@ -292,7 +293,7 @@ int main(int argc, char** argv) {
     writeTum(base + "_rtl.tum", problem.times, est);
     writeTum(base + "_fp64.tum", problem.times, est64);
     writeTum(base + "_truth.tum", problem.times, truth);
-    std::ofstream js(o.out + "/demo.json");
+    std::ostringstream js;
     js << "{\n"
        << "  \"dataset\": \"" << o.dataset << "\",\n"
        << "  \"keyframes\": " << n << ",\n"
@@ -332,6 +333,13 @@ int main(int argc, char** argv) {
        << "  \"full_window_mismatches\": " << mismatches_full << ",\n"
        << "  \"sim_cycles_per_s\": " << num(sim_rate) << "\n"
        << "}\n";
+    // demo.json is the last run's (the keys other tools read); demo_<dataset>.json keeps
+    // each profile's.
+    for (const std::string& name : {std::string("demo.json"), "demo_" + o.dataset + ".json"}) {
+      std::ofstream f(o.out + "/" + name);
+      f << js.str();
+      if (!f) throw std::runtime_error(o.out + "/" + name + ": cannot write");
+    }
 
     std::printf("fgacc demo, %s: %d keyframes, window %d\n", o.dataset.c_str(), n, o.window);
     std::printf("  RTL solves %lld (%lld words compared with the FP32 model, %lld mismatches); "
@@ -355,7 +363,8 @@ int main(int argc, char** argv) {
     std::printf("\n  memory: %lld value words in the sparse block memory vs %lld dense (%d keyframes, %.1fx)\n",
                 st.memory_words, st.dense_words, st.largest,
                 st.memory_words ? double(st.dense_words) / double(st.memory_words) : 0.0);
-    std::printf("  simulation: %.0f cycles/s; wrote %s/demo.json\n", sim_rate, o.out.c_str());
+    std::printf("  simulation: %.0f cycles/s; wrote %s/demo.json and demo_%s.json\n", sim_rate, o.out.c_str(),
+                o.dataset.c_str());
     return (st.mismatches == 0 && identical && mismatches_full == 0) ? 0 : 1;
   } catch (const std::exception& ex) {
     std::cerr << "fga-demo: " << ex.what() << "\n";

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "rtl_sim.hpp"
+
 #include "fp_oracle.hpp"
 #include "fp_vectors.hpp"
 
@@ -77,64 +79,18 @@ std::string describeMismatch(const FpExpected& e, std::uint32_t bits, std::uint8
 bool resultMatches(const FpResult& host, std::uint32_t bits, std::uint8_t flags);
 void countEvents(const FpExpected& e, FpRunStats& stats);
 
+// Clock, reset, tracing and random initial values: tb/rtl_sim.hpp; the FP units' idle
+// inputs here.
 template <class Model>
-class FpSim {
+class FpSim : public RtlSim<Model> {
  public:
-  FpSim(const FpRunConfig& cfg) : ctx_(std::make_unique<VerilatedContext>()) {
-    // Arguments reach Verilator before the model is built: random initial values
-    // in every unreset register (+verilator+rand+reset+2), seeded per run.
-    ctx_->randReset(2);
-    ctx_->randSeed(static_cast<int>(cfg.seed % 0x7FFFFFFF + 1));
-    args_ = {"fp_bench", "+fga_mutant=" + std::to_string(cfg.mutant)};
-    std::vector<const char*> argv;
-    for (const auto& a : args_) argv.push_back(a.c_str());
-    ctx_->commandArgs(static_cast<int>(argv.size()), argv.data());
-    if (!cfg.trace_file.empty()) ctx_->traceEverOn(true);
-    top_ = std::make_unique<Model>(ctx_.get());
-    if (!cfg.trace_file.empty()) {
-      trace_ = std::make_unique<VerilatedFstC>();
-      top_->trace(trace_.get(), 99);
-      trace_->open(cfg.trace_file.c_str());
-    }
-  }
-  ~FpSim() {
-    top_->final();
-    if (trace_) trace_->close();
-  }
-  Model& top() { return *top_; }
-  void evalLow() {
-    top_->clk_i = 0;
-    top_->eval();
-    dump();
-  }
-  void edge() {
-    top_->clk_i = 1;
-    top_->eval();
-    dump();
-  }
+  explicit FpSim(const FpRunConfig& cfg) : RtlSim<Model>(cfg.seed, cfg.trace_file, cfg.mutant) {}
   void reset() {
-    top_->rst_ni = 0;
-    top_->en_i = 0;
-    top_->in_valid_i = 0;
-    for (int i = 0; i < 4; ++i) {
-      evalLow();
-      edge();
-    }
-    top_->rst_ni = 1;
+    RtlSim<Model>::reset([](Model& t) {
+      t.en_i = 0;
+      t.in_valid_i = 0;
+    });
   }
-  void flushTrace() {
-    if (trace_) trace_->flush();
-  }
-
- private:
-  void dump() {
-    if (trace_) trace_->dump(static_cast<std::uint64_t>(ctx_->time()));
-    ctx_->timeInc(1);
-  }
-  std::vector<std::string> args_;
-  std::unique_ptr<VerilatedContext> ctx_;
-  std::unique_ptr<Model> top_;
-  std::unique_ptr<VerilatedFstC> trace_;
 };
 
 // Ports: a traits class with template<class M> static void drive(M&, const FpVector&, bool sub).

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "qr_stream.hpp"
+#include "rtl_sim.hpp"
 
 namespace fga::tb {
 
@@ -66,71 +67,21 @@ struct QrRunStats {
   double wall_s = 0.0;
 };
 
+// Clock, reset, tracing and random initial values: tb/rtl_sim.hpp; the engine's static
+// and idle inputs here.
 template <class Model>
-class QrSim {
+class QrSim : public RtlSim<Model> {
  public:
-  explicit QrSim(const QrRunConfig& cfg) : ctx_(std::make_unique<VerilatedContext>()) {
-    // Arguments reach Verilator before the model is built: random initial values in
-    // every unreset register (+verilator+rand+reset+2), seeded per run.
-    ctx_->randReset(2);
-    ctx_->randSeed(static_cast<int>(cfg.seed % 0x7FFFFFFF + 1));
-    args_ = {"qr_bench", "+verilator+rand+reset+2", "+fga_mutant=" + std::to_string(cfg.mutant)};
-    std::vector<const char*> argv;
-    for (const auto& a : args_) argv.push_back(a.c_str());
-    ctx_->commandArgs(static_cast<int>(argv.size()), argv.data());
-    if (!cfg.trace_file.empty()) ctx_->traceEverOn(true);
-    top_ = std::make_unique<Model>(ctx_.get());
-    if (!cfg.trace_file.empty()) {
-      trace_ = std::make_unique<VerilatedFstC>();
-      top_->trace(trace_.get(), 99);
-      trace_->open(cfg.trace_file.c_str());
-    }
-    top_->clk_i = 0;
-    top_->rst_ni = 0;
-  }
-  ~QrSim() {
-    top_->final();
-    if (trace_) trace_->close();
-  }
-  Model& top() { return *top_; }
-  void evalLow() {
-    top_->clk_i = 0;
-    top_->eval();
-    dump();
-  }
-  void edge() {
-    top_->clk_i = 1;
-    top_->eval();
-    dump();
-  }
-  void setStatic(unsigned laneLimit) {
-    top_->lane_limit_i = laneLimit;
-  }
+  explicit QrSim(const QrRunConfig& cfg) : RtlSim<Model>(cfg.seed, cfg.trace_file, cfg.mutant) {}
+  void setStatic(unsigned laneLimit) { this->top().lane_limit_i = laneLimit; }
   void reset() {
-    top_->rst_ni = 0;
-    top_->in_valid_i = 0;
-    top_->in_last_i = 0;
-    top_->in_data_i = 0;
-    top_->out_ready_i = 0;
-    for (int i = 0; i < 4; ++i) {
-      evalLow();
-      edge();
-    }
-    top_->rst_ni = 1;
+    RtlSim<Model>::reset([](Model& t) {
+      t.in_valid_i = 0;
+      t.in_last_i = 0;
+      t.in_data_i = 0;
+      t.out_ready_i = 0;
+    });
   }
-  void flushTrace() {
-    if (trace_) trace_->flush();
-  }
-
- private:
-  void dump() {
-    if (trace_) trace_->dump(static_cast<std::uint64_t>(ctx_->time()));
-    ctx_->timeInc(1);
-  }
-  std::vector<std::string> args_;
-  std::unique_ptr<VerilatedContext> ctx_;
-  std::unique_ptr<Model> top_;
-  std::unique_ptr<VerilatedFstC> trace_;
 };
 
 // Sends the items' frames in order; a new frame starts only while fewer than
