@@ -6,7 +6,7 @@
 // with its error code (fga::StreamError); a bad problem is drained to its TLAST. Record
 // values go to one word memory in arrival order (no indices, no structural zeros); the
 // record table keeps (type, rows, address) per record and each keyframe's first record
-// and record count, which the assembler reads.
+// and record count, which the assembler reads, keyframe by keyframe as they complete.
 module fga_chain_loader #(
   parameter int unsigned MaxKeyframes   = 64,
   parameter int unsigned MemWords       = 32768,
@@ -31,6 +31,10 @@ module fga_chain_loader #(
   output logic [31:0]        mode_o,
   output logic [31:0]        lambda_o,
   output logic [31:0]        words_o,      // value words stored
+  // Keyframes whose records are all in (the chain may eliminate them while the rest of
+  // the problem streams in): a record at keyframe v closes every keyframe below v, the
+  // problem's last word closes all. Never counts past an error.
+  output logic [31:0]        kf_done_o,
   // Record table (asynchronous read).
   input  logic [KfBits-1:0]  kf_i,
   output logic [RecBits-1:0] kf_first_o,
@@ -83,6 +87,7 @@ module fga_chain_loader #(
   logic [31:0]        words_q, words_d;         // value words stored (also the write address)
   logic [8:0]         left_q, left_d;           // value words left in this record
   logic [7:0]         error_q, error_d;
+  logic [31:0]        kf_done_q, kf_done_d;
   logic               done_q, done_d;
 
   logic [2:0]         rec_type_q [MaxRecords];
@@ -172,6 +177,7 @@ module fga_chain_loader #(
     words_d    = words_q;
     left_d     = left_q;
     error_d    = error_q;
+    kf_done_d  = kf_done_q;
     kf_valid_d = kf_valid_q;
     done_d     = 1'b0;
     rec_we     = 1'b0;
@@ -186,6 +192,7 @@ module fga_chain_loader #(
           prev_var_d = 16'd0;
           words_d    = 32'd0;
           error_d    = 8'd0;
+          kf_done_d  = 32'd0;
           kf_valid_d = '0;
         end
       end
@@ -213,6 +220,7 @@ module fga_chain_loader #(
             error_d = in_last_i ? 8'd0 : ErrMissingTlast;
             state_d = in_last_i ? LdIdle : LdDrain;
             done_d  = in_last_i;
+            if (in_last_i) kf_done_d = kfs_q;
           end else if (in_last_i) begin
             error_d = ErrEarlyTlast;
             state_d = LdIdle;
@@ -234,6 +242,7 @@ module fga_chain_loader #(
           end else begin
             rec_we     = 1'b1;
             kf_new     = rh_new_var;
+            kf_done_d  = {16'd0, rh_var};
             kf_valid_d[rh_var[KfBits-1:0]] = 1'b1;
             prev_var_d = rh_var;
             var_rows_d = rh_var_rows;
@@ -254,6 +263,7 @@ module fga_chain_loader #(
               error_d = in_last_i ? 8'd0 : ErrMissingTlast;
               state_d = in_last_i ? LdIdle : LdDrain;
               done_d  = in_last_i;
+              if (in_last_i) kf_done_d = kfs_q;
             end else if (in_last_i) begin
               error_d = ErrEarlyTlast;
               state_d = LdIdle;
@@ -289,6 +299,7 @@ module fga_chain_loader #(
       words_q    <= 32'd0;
       left_q     <= 9'd0;
       error_q    <= 8'd0;
+      kf_done_q  <= 32'd0;
       done_q     <= 1'b0;
       kf_valid_q <= '0;
       hw0_q      <= 32'd0;
@@ -306,6 +317,7 @@ module fga_chain_loader #(
       words_q    <= words_d;
       left_q     <= left_d;
       error_q    <= error_d;
+      kf_done_q  <= kf_done_d;
       done_q     <= done_d;
       kf_valid_q <= kf_valid_d;
       hw0_q      <= hw0_d;
@@ -352,6 +364,7 @@ module fga_chain_loader #(
   assign mode_o      = mode_q;
   assign lambda_o    = lambda_q;
   assign words_o     = words_q;
+  assign kf_done_o   = kf_done_q;
 
 `ifndef YOSYS
   // A record's values never run past the memory (the capacity check keeps them in).

@@ -3,8 +3,10 @@
 // One problem at a time: the loader takes the stream into the sparse block memory;
 // blocks 0 .. N-1 are assembled into the QR engine one after the other (block j + 1
 // needs tau_{j+1} from block j) and collected into the Bayes-net memory and the tau
-// buffer; then back substitution into the delta memory, and the result stream. A
-// rejected problem goes straight to its status word. Cycle counters per phase.
+// buffer; then back substitution into the delta memory, and the result stream. Block j
+// starts as soon as keyframe j's records are all in, so loading overlaps elimination. A
+// rejected problem goes to its status word once the block in flight (if any) is done.
+// Cycle counters per phase (load and elimination overlap).
 module fga_chain #(
   parameter int unsigned MaxKeyframes   = 64,
   parameter int unsigned MemWords       = 32768,
@@ -63,6 +65,8 @@ module fga_chain #(
   // Blocks
   // ---------------------------------------------------------------------------
   logic               ld_start, ld_done, ld_debug;
+  logic               ld_finished_q, ld_finished_d;  // the loader's done pulse seen
+  logic [31:0]        ld_kf_done;
   logic [7:0]         ld_error;
   logic [31:0]        ld_keyframes, ld_mode, ld_lambda, ld_words;
   logic [KfBits-1:0]  tab_kf;
@@ -74,9 +78,10 @@ module fga_chain #(
   logic               mem_re;
   logic [MemBits-1:0] mem_addr;
   logic [31:0]        mem_data;
+  logic               ld_busy;
   // Busy outputs the sequencer does not need: it waits on the done pulses.
   /* verilator lint_off UNUSEDSIGNAL */
-  logic               ld_busy, asm_busy, co_busy;
+  logic               asm_busy, co_busy;
   logic [31:0]        bs_cycles;        // the chain counts the phase itself
   /* verilator lint_on UNUSEDSIGNAL */
 
@@ -104,6 +109,7 @@ module fga_chain #(
     .mode_o     (ld_mode),
     .lambda_o   (ld_lambda),
     .words_o    (ld_words),
+    .kf_done_o  (ld_kf_done),
     .kf_i       (tab_kf),
     .kf_first_o (tab_kf_first),
     .kf_count_o (tab_kf_count),
@@ -351,6 +357,7 @@ module fga_chain #(
     kf_d       = kf_q;
     asm_done_d = asm_done_q || asm_done;
     col_done_d = col_done_q || co_done;
+    ld_finished_d = ld_finished_q || ld_done;
     ld_start   = 1'b0;
     asm_start  = 1'b0;
     co_clear   = 1'b0;
@@ -360,27 +367,29 @@ module fga_chain #(
     unique case (state_q)
       ChIdle: begin
         if (start_i) begin
-          ld_start = 1'b1;
-          co_clear = 1'b1;
-          state_d  = ChLoad;
+          ld_start      = 1'b1;
+          co_clear      = 1'b1;
+          ld_finished_d = 1'b0;
+          kf_d          = '0;
+          state_d       = ChLoad;
         end
       end
       ChLoad: begin
-        if (ld_done) begin
-          kf_d = '0;
-          if (ld_error != 8'd0) begin
-            ou_start = 1'b1;
-            state_d  = ChOut;
-          end else begin
-            state_d = ChAsm;
-          end
-        end
+        // The first keyframe's records are in, or the problem ended (perhaps rejected).
+        if (ld_finished_d || ld_kf_done != 32'd0) state_d = ChAsm;
       end
       ChAsm: begin
-        asm_start  = 1'b1;
-        asm_done_d = 1'b0;
-        col_done_d = 1'b0;
-        state_d    = ChRows;
+        // Between blocks: a rejected problem stops here; block kf_q goes once its
+        // keyframe's records are all in.
+        if (ld_finished_q && ld_error != 8'd0) begin
+          ou_start = 1'b1;
+          state_d  = ChOut;
+        end else if (ld_kf_done > {{(32 - KfBits){1'b0}}, kf_q}) begin
+          asm_start  = 1'b1;
+          asm_done_d = 1'b0;
+          col_done_d = 1'b0;
+          state_d    = ChRows;
+        end
       end
       ChRows: begin
         if (asm_rows_valid) begin
@@ -423,6 +432,7 @@ module fga_chain #(
       kf_q        <= '0;
       asm_done_q  <= 1'b0;
       col_done_q  <= 1'b0;
+      ld_finished_q <= 1'b0;
       cyc_load_q  <= 32'd0;
       cyc_elim_q  <= 32'd0;
       cyc_bsub_q  <= 32'd0;
@@ -432,14 +442,16 @@ module fga_chain #(
       kf_q       <= kf_d;
       asm_done_q <= asm_done_d;
       col_done_q <= col_done_d;
+      ld_finished_q <= ld_finished_d;
       if (state_q == ChIdle && start_i) begin
         cyc_load_q  <= 32'd0;
         cyc_elim_q  <= 32'd0;
         cyc_bsub_q  <= 32'd0;
         cyc_total_q <= 32'd0;
       end else begin
-        if (state_q == ChLoad) cyc_load_q <= cyc_load_q + 32'd1;
-        if (state_q == ChAsm || state_q == ChRows || state_q == ChCollect || state_q == ChResid)
+        if (state_q != ChIdle && (ld_busy || state_q == ChLoad)) cyc_load_q <= cyc_load_q + 32'd1;
+        if ((state_q == ChAsm && !(ld_finished_q && ld_error != 8'd0)) || state_q == ChRows ||
+            state_q == ChCollect || state_q == ChResid)
           cyc_elim_q <= cyc_elim_q + 32'd1;
         if (state_q == ChBsub) cyc_bsub_q <= cyc_bsub_q + 32'd1;
         if (state_q != ChIdle) cyc_total_q <= cyc_total_q + 32'd1;

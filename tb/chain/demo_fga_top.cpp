@@ -41,7 +41,8 @@ struct Options {
 void usage(std::ostream& os) {
   os << "usage: fga-demo [--dataset walking|park|kitti-gps] [--keyframes N] [--window W]\n"
         "                [--full-window K] [--seed S] [--out DIR] [--gtsam FILE]\n"
-        "Runs the LIO fixed-lag smoother over the first N keyframes (default 24) with a\n"
+        "Runs the LIO fixed-lag smoother over the first N keyframes (default 24; 0: the\n"
+        "whole run, e.g. the whole kitti-gps drive, with a progress line) with a\n"
         "window of W keyframes (default 10), the Verilated fga_top solving every linear\n"
         "system, beside the FP32 model and the FP64 chain solver; then one K-keyframe\n"
         "window (default 30, 0: skip) through the RTL for the cycle figure. Writes\n"
@@ -78,7 +79,8 @@ Options parse(int argc, char** argv) {
     } else if (a == "--dataset") {
       o.dataset = value();
     } else if (a == "--keyframes") {
-      o.keyframes = integer(2);
+      o.keyframes = integer(0);
+      if (o.keyframes == 1) usageError("--keyframes must be 0 (the whole run) or at least 2");
     } else if (a == "--window") {
       o.window = integer(2);
     } else if (a == "--full-window") {
@@ -245,6 +247,7 @@ int main(int argc, char** argv) {
 
     // One full-size window (linearized at dead reckoning) for the 30-keyframe figure.
     long long cycles_full = 0, load_full = 0, elim_full = 0, bsub_full = 0, mismatches_full = 0;
+    long long mem_full = 0, dense_full = 0, records_full = 0;
     int kf_full = 0;
     if (o.full_window > 0) {
       DatasetOptions d2 = dopt;
@@ -265,6 +268,11 @@ int main(int argc, char** argv) {
       elim_full = r.cyc_elim;
       bsub_full = r.cyc_bsub;
       mismatches_full = long(r.mismatches) + (r.watchdog ? 1 : 0);
+      mem_full = r.regs_mem_words;
+      records_full = long(w.factors.size());
+      long rows = 0;
+      for (const FactorBlock& f : w.factors) rows += long(f.A.rows());
+      dense_full = rows * (long(kStateDim) * w.keyframes + 1);
     }
 
     bool identical = rr.estimate.size() == r32.estimate.size();
@@ -331,6 +339,9 @@ int main(int argc, char** argv) {
        << "  \"full_window_cycles_bsub\": " << bsub_full << ",\n"
        << "  \"full_window_latency_us_143mhz\": " << num(double(cycles_full) / 143.0) << ",\n"
        << "  \"full_window_mismatches\": " << mismatches_full << ",\n"
+       << "  \"full_window_memory_words\": " << mem_full << ",\n"
+       << "  \"full_window_records\": " << records_full << ",\n"
+       << "  \"full_window_dense_words\": " << dense_full << ",\n"
        << "  \"sim_cycles_per_s\": " << num(sim_rate) << "\n"
        << "}\n";
     // demo.json is the last run's (the keys other tools read); demo_<dataset>.json keeps
@@ -352,6 +363,10 @@ int main(int argc, char** argv) {
       std::printf("  one %d-keyframe window: %lld cycles (load %lld, eliminate %lld, back-substitute %lld) "
                   "= %.0f us at 143 MHz, %lld mismatches\n",
                   kf_full, cycles_full, load_full, elim_full, bsub_full, double(cycles_full) / 143.0, mismatches_full);
+    if (kf_full > 0)
+      std::printf("  its memory: %lld value words + %lld record-table entries vs %lld dense A_b words (%.1fx)\n",
+                  mem_full, records_full, dense_full,
+                  mem_full ? double(dense_full) / double(mem_full + records_full) : 0.0);
     std::printf("  RPE RMSE / max: RTL %.2f / %.2f cm, FP64 %.2f / %.2f cm; ATE RTL %.2f cm, FP64 %.2f cm\n",
                 100 * e.rpe_trans_rmse, 100 * e.rpe_trans_max, 100 * e64.rpe_trans_rmse, 100 * e64.rpe_trans_max,
                 100 * e.ate_rmse, 100 * e64.ate_rmse);

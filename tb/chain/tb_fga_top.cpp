@@ -9,13 +9,30 @@
 #include <cstring>
 #include <memory>
 
-#include "Vfga_top.h"
 #include "chain_bench.hpp"
 #include "fga/fp32_solver.hpp"
 #include "fga/random_window.hpp"
 #include "fga/solvers.hpp"
 #include "qr_blocks.hpp"
 #include "tb_options.hpp"
+
+// The RTL (ChainTop, mutants compiled in) or the Yosys proc netlist of a small
+// configuration (ChainTopProc): same tests, the core's limits from the build.
+#ifdef FGA_TOP_NETLIST
+#include "Vfga_top_proc.h"
+#define FGA_CHAIN_SUITE ChainTopProc
+using TopModel = Vfga_top_proc;
+#else
+#include "Vfga_top.h"
+#define FGA_CHAIN_SUITE ChainTop
+using TopModel = Vfga_top;
+#endif
+#ifndef FGA_TOP_MAX_KEYFRAMES
+#define FGA_TOP_MAX_KEYFRAMES 64
+#endif
+#ifndef FGA_TOP_MEM_WORDS
+#define FGA_TOP_MEM_WORDS 32768
+#endif
 
 namespace fga::tb {
 namespace {
@@ -24,10 +41,10 @@ constexpr std::uint32_t kSupportedModes = 0x1u;
 
 StreamLimits coreLimits() {
   StreamLimits l;
-  l.max_keyframes = 64;
+  l.max_keyframes = FGA_TOP_MAX_KEYFRAMES;
   l.max_block_rows = 54;
   l.max_records_per_keyframe = 8;
-  l.max_words = 32768;
+  l.max_words = FGA_TOP_MEM_WORDS;
   l.supported_modes = kSupportedModes;
   return l;
 }
@@ -51,7 +68,7 @@ LinearWindow randomWindow(int keyframes, double lambda, std::uint64_t seed, int 
   return makeRandomWindow(o);
 }
 
-using Bench = ChainBench<Vfga_top>;
+using Bench = ChainBench<TopModel>;
 
 // Checks one solved problem: frame equal to the model's, registers consistent.
 void expectSolved(const ChainResult& r, const std::vector<AxisWord>& expected, const std::string& what) {
@@ -64,7 +81,9 @@ void expectSolved(const ChainResult& r, const std::vector<AxisWord>& expected, c
   EXPECT_EQ(r.regs_flags, (status >> 8) & 0x1Fu) << what;
   EXPECT_EQ(r.regs_status & 0x3u, 0x2u) << what << ": STATUS busy/done";
   EXPECT_EQ((r.regs_status >> 2) & 1u, (status & 0xFFu) != 0 ? 1u : 0u) << what;
-  EXPECT_GE(r.cyc_total, r.cyc_load + r.cyc_elim + r.cyc_bsub) << what;
+  // Loading and elimination overlap; back substitution follows the elimination.
+  EXPECT_GE(r.cyc_total, r.cyc_elim + r.cyc_bsub) << what;
+  EXPECT_GE(r.cyc_total, r.cyc_load) << what;
 }
 
 // Each problem's figures as a fragment of build/results/chain_verify.json.
@@ -74,7 +93,9 @@ void count(const ChainResult& r) {
   char buf[256];
   std::snprintf(buf, sizeof buf, "{\"problems\": 1, \"words\": %zu, \"mismatches\": %zu}\n", r.compared,
                 r.mismatches);
-  writeResult("chain_verify/" + std::string(info->name()) + "_" + std::to_string(n++) + ".json", buf);
+  writeResult("chain_verify/" + std::string(info->test_suite_name()) + "." + info->name() + "_" +
+                  std::to_string(n++) + ".json",
+              buf);
 }
 
 // Δ of the RTL (from its frame) against the FP64 chain solve.
@@ -122,11 +143,11 @@ void lioTest(const std::string& dataset, int keyframes, double lambda, bool debu
   windowTest(w, float(lambda), debug, dataset + (lambda > 0 ? " damped" : "") + (debug ? " debug" : ""));
 }
 
-TEST(ChainTop, LioWalkingWindow) { lioTest("walking", 8, 0.0, false); }
-TEST(ChainTop, LioParkDampedDebug) { lioTest("park", 6, 1e-2, true); }
-TEST(ChainTop, LioKittiGpsWindow) { lioTest("kitti-gps", 6, 0.0, false); }
+TEST(FGA_CHAIN_SUITE, LioWalkingWindow) { lioTest("walking", 8, 0.0, false); }
+TEST(FGA_CHAIN_SUITE, LioParkDampedDebug) { lioTest("park", 6, 1e-2, true); }
+TEST(FGA_CHAIN_SUITE, LioKittiGpsWindow) { lioTest("kitti-gps", 6, 0.0, false); }
 
-TEST(ChainTop, RandomWindowsBackToBack) {
+TEST(FGA_CHAIN_SUITE, RandomWindowsBackToBack) {
   Bench bench(tbOptions().seed, ChainTiming(), 0, traceFileForCurrentTest());
   std::mt19937_64 rng(tbOptions().seed + 7);
   const int n = std::max(3, int(4 * tbOptions().scale));
@@ -163,7 +184,7 @@ std::uint32_t floatWord(float x) {
   return u;
 }
 
-TEST(ChainTop, BadInputsThenGood) {
+TEST(FGA_CHAIN_SUITE, BadInputsThenGood) {
   const LinearWindow w = randomWindow(3, 0.0, tbOptions().seed);
   const LinearWindow wd = randomWindow(3, 0.5, tbOptions().seed + 1);
   const std::vector<AxisWord> good = streamOf(w, false, 0.0f);
@@ -262,7 +283,7 @@ TEST(ChainTop, BadInputsThenGood) {
               cases.size(), words);
 }
 
-TEST(ChainTop, ResetMidSolveThenCorrect) {
+TEST(FGA_CHAIN_SUITE, ResetMidSolveThenCorrect) {
   const LinearWindow w = randomWindow(4, 0.0, tbOptions().seed + 3);
   const std::vector<AxisWord> in = streamOf(w, false, 0.0f);
   std::size_t pos = 0;
@@ -281,7 +302,7 @@ TEST(ChainTop, ResetMidSolveThenCorrect) {
   }
 }
 
-TEST(ChainTop, NonFiniteInputAndRankDeficiency) {
+TEST(FGA_CHAIN_SUITE, NonFiniteInputAndRankDeficiency) {
   Bench bench(tbOptions().seed, ChainTiming(), 0, traceFileForCurrentTest());
   {
     const LinearWindow w = randomWindow(3, 0.0, tbOptions().seed + 5);
@@ -312,7 +333,7 @@ TEST(ChainTop, NonFiniteInputAndRankDeficiency) {
   }
 }
 
-TEST(ChainTop, Registers) {
+TEST(FGA_CHAIN_SUITE, Registers) {
   Bench bench(tbOptions().seed, ChainTiming(), 0, traceFileForCurrentTest());
   unsigned resp = 0;
   EXPECT_EQ(bench.readReg(kRegId, &resp), 0x46474101u);
@@ -325,11 +346,14 @@ TEST(ChainTop, Registers) {
   EXPECT_EQ(bench.readReg(kRegStatus) & 0x1u, 0u) << "a bad write does not start the core";
 }
 
-TEST(ChainTop, MutantsAreCaught) {
+TEST(FGA_CHAIN_SUITE, MutantsAreCaught) {
   const LinearWindow w = randomWindow(3, 0.0, tbOptions().seed + 9);
   const std::vector<AxisWord> in = streamOf(w, true, 0.0f);
   std::size_t pos = 0;
   const std::vector<AxisWord> expected = expectedResultStream(in, &pos, coreLimits());
+#ifdef FGA_TOP_NETLIST
+  GTEST_SKIP() << "mutants are RTL-only (FGA_MUTANTS)";
+#endif
   for (unsigned m : {30u, 31u, 32u, 33u}) {
     Bench bench(tbOptions().seed, ChainTiming(), m, traceFileForCurrentTest());
     const ChainResult r = bench.solve(in, expected);
