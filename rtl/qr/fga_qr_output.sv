@@ -1,7 +1,9 @@
 // fga_qr_output: a finished context onto the QR engine's result stream (docs/qr-engine.md).
 //
-// Header echo, then (unless the block was rejected) the upper rows i < n_elim, columns
-// i .. cols-1 (R_ii from the alpha registers, the rest from the banks), the remainder
+// Header echo, then (unless the block was rejected) the upper rows i = n_elim-1 down to 0,
+// each with columns i .. cols-1 (R_ii from the alpha registers, the rest from the banks):
+// the last rows first, so that a chain solver has the part it passes on (tau) before the
+// conditional; then the remainder
 // (columns and rows from n_elim, column-major), the residual sum of squares, the status
 // word and the cycles word (TLAST). Entries outside the pattern are +0. The output
 // register is the stream's: valid never waits for ready. The context is freed when its
@@ -80,12 +82,14 @@ module fga_qr_output #(
         load        = can_load;
         word        = hdr_word_i | {13'd0, reject_i, 18'd0};
         nonfinite_d = 1'b0;
-        i_d         = 6'd0;
-        c_d         = 6'd0;
+        i_d         = nelim - 6'd1;
+        c_d         = nelim - 6'd1;
         if (reject_i) state_d = OStat;
         else if (nelim != 6'd0) state_d = OUpper;
         else begin
           // No upper rows: the remainder starts at (0, 0).
+          i_d     = 6'd0;
+          c_d     = 6'd0;
           state_d = rem_empty ? ORes : ORem;
         end
       end
@@ -93,9 +97,9 @@ module fga_qr_output #(
         load = can_load && (c_q == i_q || aux_gnt_i);
         if (load) begin
           if (c_q == cols - 6'd1) begin
-            i_d = i_q + 6'd1;
-            c_d = i_q + 6'd1;
-            if (i_q == nelim - 6'd1) begin
+            i_d = i_q - 6'd1;
+            c_d = i_q - 6'd1;
+            if (i_q == 6'd0) begin
               i_d     = nelim;
               c_d     = nelim;
               state_d = rem_empty ? ORes : ORem;

@@ -58,6 +58,7 @@ module fga_chain #(
   ch_state_e         state_q, state_d;
   logic [KfBits-1:0] kf_q, kf_d;
   logic              asm_done_q, asm_done_d;   // block kf_q fully sent
+  logic              rows_seen_q, rows_seen_d; // block kf_q's row count is known
   logic              col_done_q, col_done_d;   // block kf_q collected
   logic [31:0]       cyc_load_q, cyc_elim_q, cyc_bsub_q, cyc_total_q;
 
@@ -78,10 +79,10 @@ module fga_chain #(
   logic               mem_re;
   logic [MemBits-1:0] mem_addr;
   logic [31:0]        mem_data;
-  logic               ld_busy;
+  logic               ld_busy, co_busy;
   // Busy outputs the sequencer does not need: it waits on the done pulses.
   /* verilator lint_off UNUSEDSIGNAL */
-  logic               asm_busy, co_busy;
+  logic               asm_busy;
   logic [31:0]        bs_cycles;        // the chain counts the phase itself
   /* verilator lint_on UNUSEDSIGNAL */
 
@@ -131,6 +132,7 @@ module fga_chain #(
   logic              eng_in_valid, eng_in_ready, eng_in_last;
   logic [31:0]       eng_in_data;
   logic [4:0]        tau_rows;
+  logic              tau_ready;
 
   fga_chain_assemble #(
     .MaxRecPerKf(MaxRecPerKf),
@@ -230,6 +232,7 @@ module fga_chain #(
     .busy_o         (co_busy),
     .done_o         (co_done),
     .tau_rows_o     (tau_rows),
+    .tau_ready_o    (tau_ready),
     .in_valid_i     (eng_out_valid),
     .in_ready_o     (eng_out_ready),
     .in_data_i      (eng_out_data),
@@ -358,6 +361,7 @@ module fga_chain #(
     asm_done_d = asm_done_q || asm_done;
     col_done_d = col_done_q || co_done;
     ld_finished_d = ld_finished_q || ld_done;
+    rows_seen_d   = rows_seen_q || asm_rows_valid;
     ld_start   = 1'b0;
     asm_start  = 1'b0;
     co_clear   = 1'b0;
@@ -379,26 +383,34 @@ module fga_chain #(
         if (ld_finished_d || ld_kf_done != 32'd0) state_d = ChAsm;
       end
       ChAsm: begin
-        // Between blocks: a rejected problem stops here; block kf_q goes once its
-        // keyframe's records are all in.
+        // Between blocks: a rejected problem stops here (once the collector is done with
+        // the block before); block kf_q goes once its keyframe's records are all in and
+        // tau_{kf_q} is in the tau buffer (the conditional of block kf_q - 1 may still
+        // be streaming into the Bayes-net memory).
         if (ld_finished_q && ld_error != 8'd0) begin
-          ou_start = 1'b1;
-          state_d  = ChOut;
-        end else if (ld_kf_done > {{(32 - KfBits){1'b0}}, kf_q}) begin
-          asm_start  = 1'b1;
-          asm_done_d = 1'b0;
-          col_done_d = 1'b0;
-          state_d    = ChRows;
+          if (!co_busy) begin
+            ou_start = 1'b1;
+            state_d  = ChOut;
+          end
+        end else if (ld_kf_done > {{(32 - KfBits){1'b0}}, kf_q} && (kf_q == '0 || tau_ready)) begin
+          asm_start   = 1'b1;
+          asm_done_d  = 1'b0;
+          rows_seen_d = 1'b0;
+          state_d     = ChRows;
         end
       end
       ChRows: begin
-        if (asm_rows_valid) begin
-          co_start = 1'b1;
-          state_d  = ChCollect;
+        // The collector takes block kf_q once it is done with the block before.
+        if ((asm_rows_valid || rows_seen_q) && !co_busy) begin
+          co_start   = 1'b1;
+          col_done_d = 1'b0;
+          state_d    = ChCollect;
         end
       end
       ChCollect: begin
-        if (asm_done_d && col_done_d) begin
+        // The next block may start once this one's tau is in; the last one ends the
+        // elimination when it is collected whole.
+        if (asm_done_d && (asm_last ? col_done_d : tau_ready)) begin
           if (asm_last) begin
             state_d = ChResid;
           end else begin
@@ -433,6 +445,7 @@ module fga_chain #(
       asm_done_q  <= 1'b0;
       col_done_q  <= 1'b0;
       ld_finished_q <= 1'b0;
+      rows_seen_q <= 1'b0;
       cyc_load_q  <= 32'd0;
       cyc_elim_q  <= 32'd0;
       cyc_bsub_q  <= 32'd0;
@@ -443,6 +456,7 @@ module fga_chain #(
       asm_done_q <= asm_done_d;
       col_done_q <= col_done_d;
       ld_finished_q <= ld_finished_d;
+      rows_seen_q   <= rows_seen_d;
       if (state_q == ChIdle && start_i) begin
         cyc_load_q  <= 32'd0;
         cyc_elim_q  <= 32'd0;

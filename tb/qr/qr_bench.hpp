@@ -226,7 +226,7 @@ class QrScoreboard {
     if (pos == 0) return "header";
     if (item.expected.rejected) return "status";
     std::size_t k = 1;
-    for (int i = 0; i < e; ++i)
+    for (int i = e - 1; i >= 0; --i)  // the upper rows come last first
       for (int c = i; c < n; ++c, ++k)
         if (k == pos) return "R/upper (" + std::to_string(i) + "," + std::to_string(c) + ")";
     for (int c = e; c < n; ++c)
