@@ -20,7 +20,7 @@ common="rtl/fga_pkg.sv rtl/fp/fga_pipe_stage.sv rtl/fp/fga_lzc.sv rtl/fp/fga_fp_
 rtl/fp/fga_fp_round_pack.sv"
 rows=()
 cd "$here"
-for unit in ${UNITS:-fga_fp_add fga_fp_mul fga_fp_div fga_fp_sqrt}; do
+for unit in ${UNITS-fga_fp_add fga_fp_mul fga_fp_div fga_fp_sqrt}; do
   [ -f "rtl/fp/$unit.sv" ] || continue
   op=${unit#fga_fp_}
   srcs="$common $(shopt -s nullglob; echo rtl/fp/fga_${op}_*.sv) rtl/fp/$unit.sv"
@@ -37,41 +37,31 @@ for unit in ${UNITS:-fga_fp_add fga_fp_mul fga_fp_div fga_fp_sqrt}; do
   levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
   rows+=("$unit|Depth=$depth (default)|$out/$unit.stat.json|$levels")
 done
-# The QR engine: "name:param=value,param=value" ("default" = the RTL's defaults).
+# A parameterized top at one configuration "name:param=value,param=value" ("name:" =
+# the RTL's defaults): synth_config TOP "SOURCES" CONFIG.
+synth_config() {
+  local top=$1 srcs=$2 cfg=$3
+  local name=${cfg%%:*} params=${cfg#*:} chparam="" log levels
+  [ -n "$params" ] && chparam="chparam $(echo "$params" | sed -E 's/([A-Za-z]+)=([0-9]+)/-set \1 \2/g; s/,/ /g') $top;"
+  log="$out/${top}_$name.log"
+  echo "synth $top ($name: ${params:-RTL defaults})"
+  yosys -l "$log" -p "read_verilog -sv $srcs; $chparam hierarchy -check -top $top; \
+    proc; check -assert; chformal -remove; \
+    synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut; \
+    tee -q -o $out/${top}_$name.stat.json stat -json; \
+    delete t:FD* t:DSP48E1 t:RAMB18E1 t:RAMB36E1 t:RAM*; ltp -noff" >/dev/null || {
+      echo "synth.sh: yosys failed on $top ($name), see $log" >&2; exit 1; }
+  levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
+  rows+=("$top|${params:-default}|$out/${top}_$name.stat.json|$levels")
+}
+# The QR engine, then the accelerator top.
 qr_srcs="rtl/fga_pkg.sv $(ls rtl/fp/*.sv rtl/qr/*.sv | tr '\n' ' ')"
 for cfg in ${QR_CONFIGS-small:NU=1,Lanes=2,Contexts=2 default:}; do
-  name=${cfg%%:*}
-  params=${cfg#*:}
-  chparam=""
-  [ -n "$params" ] && chparam="chparam $(echo "$params" | sed -E 's/([A-Za-z]+)=([0-9]+)/-set \1 \2/g; s/,/ /g') fga_qr_engine;"
-  log="$out/fga_qr_engine_$name.log"
-  echo "synth fga_qr_engine ($name: ${params:-RTL defaults})"
-  yosys -l "$log" -p "read_verilog -sv $qr_srcs; $chparam hierarchy -check -top fga_qr_engine; \
-    proc; check -assert; chformal -remove; \
-    synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut; \
-    tee -q -o $out/fga_qr_engine_$name.stat.json stat -json; \
-    delete t:FD* t:DSP48E1 t:RAMB18E1 t:RAMB36E1 t:RAM*; ltp -noff" >/dev/null || {
-      echo "synth.sh: yosys failed on fga_qr_engine ($name), see $log" >&2; exit 1; }
-  levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
-  rows+=("fga_qr_engine|${params:-default}|$out/fga_qr_engine_$name.stat.json|$levels")
+  synth_config fga_qr_engine "$qr_srcs" "$cfg"
 done
-# The accelerator top: "name:param=value,..." as for the engine.
 top_srcs="rtl/fga_pkg.sv $(ls rtl/fp/*.sv rtl/qr/*.sv rtl/mem/*.sv rtl/bsub/*.sv rtl/top/*.sv | tr '\n' ' ')"
 for cfg in ${TOP_CONFIGS-default:}; do
-  name=${cfg%%:*}
-  params=${cfg#*:}
-  chparam=""
-  [ -n "$params" ] && chparam="chparam $(echo "$params" | sed -E 's/([A-Za-z]+)=([0-9]+)/-set \1 \2/g; s/,/ /g') fga_top;"
-  log="$out/fga_top_$name.log"
-  echo "synth fga_top ($name: ${params:-RTL defaults})"
-  yosys -l "$log" -p "read_verilog -sv $top_srcs; $chparam hierarchy -check -top fga_top; \
-    proc; check -assert; chformal -remove; \
-    synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut; \
-    tee -q -o $out/fga_top_$name.stat.json stat -json; \
-    delete t:FD* t:DSP48E1 t:RAMB18E1 t:RAMB36E1 t:RAM*; ltp -noff" >/dev/null || {
-      echo "synth.sh: yosys failed on fga_top ($name), see $log" >&2; exit 1; }
-  levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
-  rows+=("fga_top|${params:-default}|$out/fga_top_$name.stat.json|$levels")
+  synth_config fga_top "$top_srcs" "$cfg"
 done
 python3 - "$results/synth.json" "${rows[@]}" <<'PY'
 import json, sys
