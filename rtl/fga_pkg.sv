@@ -61,6 +61,7 @@ package fga_pkg;
   localparam int unsigned MUT_QR_SWAP_PAIR    = 20;  // tree level 2 pairs (P01, P45), (P23, P67)
   localparam int unsigned MUT_QR_LATE         = 21;  // pivot evaluated before its last update
   localparam int unsigned MUT_QR_TAG          = 22;  // output header carries another context's tag
+  localparam int unsigned MUT_QR_EARLY_ROW    = 23;  // pivot row's term before v_0 is published
   // Chain solver mutants (rtl/mem/, rtl/bsub/, rtl/top/).
   localparam int unsigned MUT_BSUB_ORDER      = 30;  // back substitution: R part in increasing c
   localparam int unsigned MUT_BSUB_STALE      = 31;  // back substitution: T part uses this keyframe's delta

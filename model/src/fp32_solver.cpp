@@ -151,6 +151,23 @@ float reduceSparse(int n, int width, Has has, Term term, bool* any) {
   return present[0] ? part[0] : 0.0f;
 }
 
+// The Householder dot product w = v . y over the active rows r = 0 .. p-1 with the
+// pivot row's term last: the rows r >= 1 that has(r) are reduced as above (row r keeps
+// partial r mod K), then w = rest + v_0 * y_0 (rest absent: w = v_0 * y_0). The rows
+// r >= 1 hold x, known before the square root, so the engine forms the rest while the
+// reflection is still being evaluated. *any tells whether a term was present.
+template <typename Has>
+float householderDot(const float* v, const float* y, int p, int width, Has has, bool row0,
+                     bool* any) {
+  bool rest = false;
+  const float w = reduceSparse(p, width, [&has](int r) { return r >= 1 && has(r); },
+                               [v, y](int r) { return mul(v[r], y[r]); }, &rest);
+  *any = rest || row0;
+  if (!row0) return w;
+  const float t0 = mul(v[0], y[0]);
+  return rest ? add(w, t0) : t0;
+}
+
 // Sticky MXCSR flags around a computation: clear, run with round-to-nearest and
 // FTZ/DAZ off, read, restore the caller's MXCSR with the new flags OR-ed in.
 class FlagScope {
@@ -216,7 +233,8 @@ __attribute__((noinline)) std::uint32_t qrBlockCore(float* block, int rows, int 
     x[0] = v0;
     for (int c = k + 1; c < cols; ++c) {
       float* y = block + c * rows + k;
-      const float w = dotW(x, y, p, width);
+      bool any = false;
+      const float w = householderDot(x, y, p, width, [](int) { return true; }, true, &any);
       const float t = mul(beta, w);
       for (int r = 0; r < p; ++r) y[r] = sub(y[r], mul(t, x[r]));
     }
@@ -279,8 +297,9 @@ __attribute__((noinline)) std::uint32_t qrBlockCoreSparse(float* block, int rows
       float* y = block + c * rows + k;
       std::uint8_t* ynz = nz + c * rows + k;
       bool touched = false;
-      const float w = reduceSparse(p, width, [&inS, ynz](int r) { return inS[r] != 0 && ynz[r] != 0; },
-                                   [x, y](int r) { return mul(x[r], y[r]); }, &touched);
+      const float w = householderDot(x, y, p, width,
+                                     [&inS, ynz](int r) { return inS[r] != 0 && ynz[r] != 0; },
+                                     ynz[0] != 0, &touched);
       if (!touched) continue;
       for (int r = 0; r < p; ++r) st.update_macs += (inS[r] && ynz[r]) ? 1 : 0;
       st.update_macs += members;

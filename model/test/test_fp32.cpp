@@ -566,16 +566,16 @@ TEST(Fp32Chain, HashIsFixed) {
   Fp32Order k1, k4, k8;
   k1.reduction_width = 1;
   k4.reduction_width = 4;
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k1)), 0x5ec5d5dfb2b3530cULL);
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k4)), 0xb1e9c6059502fcdcULL);
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k8)), 0xb27bdade558a7f6cULL);
-  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k1)), 0x48f3b6f8cec6b395ULL);
-  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k8)), 0xd8dbca3edba3071dULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k1)), 0x70dd12200a509776ULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k4)), 0x15bc8d5ad02af007ULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k8)), 0x911760aaabf5768bULL);
+  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k1)), 0x5602824b329cf88fULL);
+  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k8)), 0xa8672ab361de93feULL);
   // The structural-zero mode gives the same words on this problem (no zero whose
   // sign depends on the mode arises).
   Fp32Order skip;
   skip.skip_structural_zeros = true;
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, skip)), 0xb27bdade558a7f6cULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, skip)), 0x911760aaabf5768bULL);
   EXPECT_EQ(solveChainFp32(w).status, 0u);
 }
 

@@ -3,12 +3,15 @@
 //
 // Holds Contexts working blocks. The loader fills a free context from the input
 // stream; the Evaluate unit turns each context's next pivot column into a reflection;
-// NU Update units apply published reflections to the later columns in jobs of up to
-// Lanes columns; the output streams a finished context out and frees it. This module
+// NU Update units apply its reflections to the later columns in jobs of up to Lanes
+// columns (a job may start once the reflection is announced, before it is published);
+// the output streams a finished context out and frees it. This module
 // holds the contexts' state and decides which work goes where:
 //
 //   per context   state, header, pattern of every column, per column the number of
-//                 reflections applied and a busy bit, two reflection slots (k mod 2),
+//                 reflections applied and a busy bit, two reflection slots (k mod 2;
+//                 announced: S known, v holding x; then v_0 in the v buffer; then
+//                 published: beta known),
 //                 R_kk per column, flags, status, the residual
 //   skip          a column with no term in a reflection's rows (or a null reflection)
 //                 takes it at once, without a job
@@ -58,7 +61,9 @@ module fga_qr_engine #(
   localparam int unsigned LocBits  = (NColsMax > 1) ? $clog2(NColsMax) : 1;
   localparam int unsigned NEntries = Contexts * MaxCols;
 
-  typedef enum logic [1:0] {CtxFree, CtxLoad, CtxElim, CtxOut} ctx_state_e;
+  // A block is eliminated while it loads (CtxLoad); a rejected one drains the work it
+  // started (CtxDrain) before its status goes out.
+  typedef enum logic [2:0] {CtxFree, CtxLoad, CtxElim, CtxDrain, CtxOut} ctx_state_e;
 
   // ---------------------------------------------------------------------------
   // Context state
@@ -92,8 +97,12 @@ module fga_qr_engine #(
   logic [31:0] alpha_q [NEntries];
 
   // Reflection slots, index ctx * 2 + (k mod 2).
-  logic        sl_valid_q [Contexts*2];
+  logic        sl_valid_q [Contexts*2];    // published (beta and v_0 known)
   logic        sl_valid_d [Contexts*2];
+  logic        sl_ann_q [Contexts*2];      // announced, not yet published (S and x known)
+  logic        sl_ann_d [Contexts*2];
+  logic        sl_v0_q [Contexts*2];       // v_0 in the v buffer (from before publication)
+  logic        sl_v0_d [Contexts*2];
   logic [5:0]  sl_k_q [Contexts*2];
   logic [63:0] sl_s_q [Contexts*2];
   logic [31:0] sl_beta_q [Contexts*2];
@@ -103,6 +112,20 @@ module fga_qr_engine #(
   logic [31:0] vbuf_q [2**(CtxBits+7)];
 
   logic [31:0] cycles_q, blocks_q, lane_busy_q;
+
+  // Column j of context c is in its bank: every column once the block is in, and while
+  // it loads the columns before the one whose pattern came last. Only a working context
+  // (loading or eliminating) takes pivots and jobs, and only on columns that are in.
+  logic [5:0]         ldcol_q [Contexts];
+  logic [MaxCols-1:0] loaded [Contexts];
+  logic               working [Contexts];
+  always_comb begin
+    for (int c = 0; c < Contexts; c++) begin
+      working[c] = cst_q[c] == CtxElim || cst_q[c] == CtxLoad;
+      for (int j = 0; j < MaxCols; j++)
+        loaded[c][j] = cst_q[c] == CtxElim || (cst_q[c] == CtxLoad && 6'(j) < ldcol_q[c]);
+    end
+  end
 
   // Header fields of every context (docs/qr-engine.md).
   logic [5:0] cols_of [Contexts];
@@ -240,6 +263,8 @@ module fga_qr_engine #(
   logic [CtxBits+6:0] ev_v_addr;
   logic [31:0]        ev_v_data;
   logic               ev_pub, ev_res, ev_out_slot, ev_out_null;
+  logic [Contexts-1:0] ev_ann, ev_v0;
+  logic [Contexts*64-1:0] ev_ann_s;
   logic [CtxBits-1:0] ev_out_ctx;
   logic [5:0]         ev_out_k;
   logic [63:0]        ev_out_s;
@@ -269,14 +294,16 @@ module fga_qr_engine #(
       // Evaluate unit then reads each row only once its write has landed (pend_q).
       early = kc != 6'd0 && applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc - 6'd1 &&
               busy_q[c*MaxCols + 32'(kc[ColBits-1:0])];
-      pivot_ready = (kc < nelim_of[c]) && !sl_valid_q[c*2 + 32'(kc[0])] &&
+      pivot_ready = (kc < nelim_of[c]) && loaded[c][kc[ColBits-1:0]] &&
+                    !sl_valid_q[c*2 + 32'(kc[0])] &&
+                    !sl_ann_q[c*2 + 32'(kc[0])] &&
                     (early || (applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc &&
                                !busy_q[c*MaxCols + 32'(kc[ColBits-1:0])]));
-      res_ready = (kc == nelim_of[c]) && !res_done_q[c] &&
+      res_ready = cst_q[c] == CtxElim && (kc == nelim_of[c]) && !res_done_q[c] &&
                   (lc < nelim_of[c] ||
                    (applied_q[c*MaxCols + 32'(lc[ColBits-1:0])] == nelim_of[c] &&
                     !busy_q[c*MaxCols + 32'(lc[ColBits-1:0])]));
-      if (!found && cst_q[c] == CtxElim && ev_idle[c] && (pivot_ready || res_ready)) begin
+      if (!found && working[c] && ev_idle[c] && (pivot_ready || res_ready)) begin
         found     = 1'b1;
         ev_start  = 1'b1;
         ev_ctx    = CtxBits'(c);
@@ -319,6 +346,9 @@ module fga_qr_engine #(
     .v_we_o     (ev_v_we),
     .v_addr_o   (ev_v_addr),
     .v_data_o   (ev_v_data),
+    .ann_o      (ev_ann),
+    .ann_s_o    (ev_ann_s),
+    .v0_o       (ev_v0),
     .pub_o      (ev_pub),
     .res_o      (ev_res),
     .out_ctx_o  (ev_out_ctx),
@@ -369,6 +399,20 @@ module fga_qr_engine #(
           term[c*2+s][j] = has_term(sl_s_q[c*2+s], pat_q[c*MaxCols + j]);
   end
 
+  // The slots as the Update units see them, {context, k mod 2}, padded to a power of two.
+  logic [2**(CtxBits+1)-1:0]    slot_v0_flat, slot_pub_flat;
+  logic [2**(CtxBits+1)*32-1:0] slot_beta_flat;
+  always_comb begin
+    slot_v0_flat   = '0;
+    slot_pub_flat  = '0;
+    slot_beta_flat = '0;
+    for (int e = 0; e < Contexts * 2; e++) begin
+      slot_v0_flat[e]           = sl_v0_q[e];
+      slot_pub_flat[e]          = sl_valid_q[e];
+      slot_beta_flat[e*32 +: 32] = sl_beta_q[e];
+    end
+  end
+
   for (genvar u = 0; u < NU; u++) begin : g_unit
     localparam int unsigned LU    = u % UPG;  // the unit's place in its group
     localparam int unsigned GU    = u / UPG;  // its group
@@ -392,13 +436,19 @@ module fga_qr_engine #(
           piv = 1'b0;
           for (int i = 0; i < NColsMax; i++) begin
             if (LU + i * UPG < MaxCols && c % Groups == GU) begin
-              cs[i] = cst_q[c] == CtxElim && sl_valid_q[c*2+s] && !sl_null_q[c*2+s] &&
+              // Announced reflections take jobs too: their dot products start early.
+              cs[i] = working[c] && loaded[c][LU + i*UPG] &&
+                      (sl_valid_q[c*2+s] || sl_ann_q[c*2+s]) &&
+                      !sl_null_q[c*2+s] &&
                       6'(LU + i * UPG) < cols_of[c] && 6'(LU + i * UPG) > sl_k_q[c*2+s] &&
                       applied_q[c*MaxCols + LU + i*UPG] == sl_k_q[c*2+s] &&
                       !busy_q[c*MaxCols + LU + i*UPG] && term[c*2+s][LU + i*UPG];
               if (cs[i] && 6'(LU + i * UPG) == sl_k_q[c*2+s] + 6'd1) piv = 1'b1;
             end
           end
+          // While a block loads, only the job holding its next pivot goes (the chain);
+          // the other columns wait to be taken together once the block is in.
+          if (cst_q[c] == CtxLoad && !piv) cs = '0;
           // The first (context, slot) holding the next pivot, else the first with work.
           if (cs != '0 && ((piv && !found_pivot) || !found)) begin
             found       = 1'b1;
@@ -470,7 +520,9 @@ module fga_qr_engine #(
       .job_slot_i    (slot),
       .job_k_i       (sl_k_q[32'(ctx)*2 + 32'(slot)]),
       .job_s_i       (job_s_of[u]),
-      .job_beta_i    (sl_beta_q[32'(ctx)*2 + 32'(slot)]),
+      .slot_v0_i     (slot_v0_flat),
+      .slot_pub_i    (slot_pub_flat),
+      .slot_beta_i   (slot_beta_flat),
       .job_lane_en_i (job_lane_en[u]),
       .job_lane_col_i(job_lane_col[u]),
       .v_addr_o      (u_v_addr[u]),
@@ -584,6 +636,7 @@ module fga_qr_engine #(
   // Context state updates
   // ---------------------------------------------------------------------------
   logic [Contexts-1:0] ctx_done;
+  logic [Contexts-1:0] drained;  // no pivot and no job of the context in flight
 
   always_comb begin
     for (int c = 0; c < Contexts; c++) begin
@@ -598,6 +651,9 @@ module fga_qr_engine #(
           all_done = 1'b0;
       end
       ctx_done[c] = (cst_q[c] == CtxElim) && all_done;
+      drained[c]  = ev_idle[c];
+      for (int j = 0; j < MaxCols; j++)
+        if (busy_q[c*MaxCols + j]) drained[c] = 1'b0;
     end
   end
 
@@ -617,7 +673,8 @@ module fga_qr_engine #(
         flags_d[c]        = '0;
         nonfinite_in_d[c] = 1'b0;
       end
-      if (ld_end && ld_ctx == CtxBits'(c)) cst_d[c] = (ld_reject != 4'd0) ? CtxOut : CtxElim;
+      if (ld_end && ld_ctx == CtxBits'(c)) cst_d[c] = (ld_reject != 4'd0) ? CtxDrain : CtxElim;
+      if (cst_q[c] == CtxDrain && drained[c]) cst_d[c] = CtxOut;
       if (ld_val_we && ld_nonfinite && ld_ctx == CtxBits'(c)) nonfinite_in_d[c] = 1'b1;
       if ((ev_pub || ev_res) && ev_out_ctx == CtxBits'(c)) begin
         flags_d[c] = flags_d[c] | ev_out_flags;
@@ -641,7 +698,7 @@ module fga_qr_engine #(
         sv   = k[0] ? (sl_valid_q[c*2+1] && sl_k_q[c*2+1] == k) : (sl_valid_q[c*2] && sl_k_q[c*2] == k);
         sn   = k[0] ? sl_null_q[c*2+1] : sl_null_q[c*2];
         st   = k[0] ? term[c*2+1][j] : term[c*2][j];
-        skip = cst_q[c] == CtxElim && 6'(j) < cols_of[c] && 6'(j) > k && sv &&
+        skip = working[c] && loaded[c][j] && 6'(j) < cols_of[c] && 6'(j) > k && sv &&
                !busy_q[c*MaxCols + j] && (sn || !st);
         pat_d[c*MaxCols + j]     = pat_q[c*MaxCols + j];
         applied_d[c*MaxCols + j] = k;
@@ -681,8 +738,17 @@ module fga_qr_engine #(
       if (job_valid[unit_of(c, 32'(k))] && job_ctx[unit_of(c, 32'(k))] == CtxBits'(c) &&
           u_pick[unit_of(c, 32'(k))][32'(k) / UPG])
         pend_d[c] = job_s_of[unit_of(c, 32'(k))];
+      // The job of an announced reflection k holding column k + 1: its last update
+      // before it is the pivot (the Evaluate unit has read every row of column k).
+      if (32'(k) + 1 < MaxCols && job_valid[unit_of(c, 32'(k) + 1)] &&
+          job_ctx[unit_of(c, 32'(k) + 1)] == CtxBits'(c) &&
+          u_pick[unit_of(c, 32'(k) + 1)][(32'(k) + 1) / UPG] &&
+          sl_ann_q[c*2 + 32'(k[0])] && job_slot[unit_of(c, 32'(k) + 1)] == k[0])
+        pend_d[c] = job_s_of[unit_of(c, 32'(k) + 1)];
       if (ld_hdr && ld_ctx == CtxBits'(c)) pend_d[c] = '0;
-      pend_flat[c*64 +: 64] = pend_q[c];
+      // Only a pivot's reads wait on it: the residual reads a column that is done, while
+      // column n_elim (never a pivot) may still take jobs.
+      pend_flat[c*64 +: 64] = (k < nelim_of[c]) ? pend_q[c] : 64'd0;
     end
   end
 
@@ -700,8 +766,22 @@ module fga_qr_engine #(
             taken = 1'b0;
         end
         sl_valid_d[c*2+s] = sl_valid_q[c*2+s] && !taken;
-        if (ev_pub && ev_out_ctx == CtxBits'(c) && ev_out_slot == s[0]) sl_valid_d[c*2+s] = 1'b1;
-        if (ld_hdr && ld_ctx == CtxBits'(c)) sl_valid_d[c*2+s] = 1'b0;
+        sl_ann_d[c*2+s]   = sl_ann_q[c*2+s];
+        sl_v0_d[c*2+s]    = sl_v0_q[c*2+s];
+        if (ev_ann[c] && kev_q[c][0] == s[0]) begin
+          sl_ann_d[c*2+s] = 1'b1;
+          sl_v0_d[c*2+s]  = 1'b0;
+        end
+        if (ev_v0[c] && kev_q[c][0] == s[0]) sl_v0_d[c*2+s] = 1'b1;
+        if (ev_pub && ev_out_ctx == CtxBits'(c) && ev_out_slot == s[0]) begin
+          sl_valid_d[c*2+s] = 1'b1;
+          sl_ann_d[c*2+s]   = 1'b0;
+        end
+        if (ld_hdr && ld_ctx == CtxBits'(c)) begin
+          sl_valid_d[c*2+s] = 1'b0;
+          sl_ann_d[c*2+s]   = 1'b0;
+          sl_v0_d[c*2+s]    = 1'b0;
+        end
       end
     end
   end
@@ -717,7 +797,11 @@ module fga_qr_engine #(
         applied_q[e] <= '0;
         busy_q[e]    <= 1'b0;
       end
-      for (int s = 0; s < Contexts * 2; s++) sl_valid_q[s] <= 1'b0;
+      for (int s = 0; s < Contexts * 2; s++) begin
+        sl_valid_q[s] <= 1'b0;
+        sl_ann_q[s]   <= 1'b0;
+        sl_v0_q[s]    <= 1'b0;
+      end
       for (int c = 0; c < Contexts; c++) pend_q[c] <= '0;
       cycles_q    <= '0;
       blocks_q    <= '0;
@@ -732,7 +816,11 @@ module fga_qr_engine #(
         applied_q[e] <= applied_d[e];
         busy_q[e]    <= busy_d[e];
       end
-      for (int s = 0; s < Contexts * 2; s++) sl_valid_q[s] <= sl_valid_d[s];
+      for (int s = 0; s < Contexts * 2; s++) begin
+        sl_valid_q[s] <= sl_valid_d[s];
+        sl_ann_q[s]   <= sl_ann_d[s];
+        sl_v0_q[s]    <= sl_v0_d[s];
+      end
       for (int c = 0; c < Contexts; c++) pend_q[c] <= pend_d[c];
       cycles_q <= cycles_q + 32'd1;
       if (out_free) blocks_q <= blocks_q + 32'd1;
@@ -752,7 +840,9 @@ module fga_qr_engine #(
     for (int c = 0; c < Contexts; c++) begin
       flags_q[c]        <= flags_d[c];
       nonfinite_in_q[c] <= nonfinite_in_d[c];
+      if (ld_pat_we && ld_ctx == CtxBits'(c)) ldcol_q[c] <= ld_col;
       if (ld_hdr && ld_ctx == CtxBits'(c)) begin
+        ldcol_q[c]     <= 6'd0;
         hdr_q[c]       <= ld_hdr_word;
         start_q[c]     <= cycles_q;
         first_def_q[c] <= 8'hFF;
@@ -777,6 +867,14 @@ module fga_qr_engine #(
       sl_s_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)]    <= ev_out_s;
       sl_beta_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)] <= ev_out_beta;
       sl_null_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)] <= ev_out_null;
+    end
+    // An announced reflection's rows and k, for the early jobs (never a null one).
+    for (int c = 0; c < Contexts; c++) begin
+      if (ev_ann[c]) begin
+        sl_k_q[c*2 + 32'(kev_q[c][0])]    <= kev_q[c];
+        sl_s_q[c*2 + 32'(kev_q[c][0])]    <= ev_ann_s[c*64 +: 64];
+        sl_null_q[c*2 + 32'(kev_q[c][0])] <= 1'b0;
+      end
     end
   end
 
@@ -804,17 +902,18 @@ module fga_qr_engine #(
 `endif
 
 `ifndef YOSYS
-  // A job takes only columns that have exactly its reflection's count applied, from a
-  // published slot, and are in no other job: an Update unit never reads a column
-  // before its reflection is known, and never two units one column.
-  logic [Contexts-1:0]   in_elim, in_load;
+  // A job takes only columns that have exactly its reflection's count applied, from an
+  // announced or published slot, and are in no other job: an Update unit never reads a
+  // column before its reflection's rows are known, and never two units one column.
+  logic [Contexts-1:0]   in_work, in_load, may_write;
   logic [Contexts*2-1:0] slot_valid;
   always_comb begin
     for (int c = 0; c < Contexts; c++) begin
-      in_elim[c]        = cst_q[c] == CtxElim;
+      in_work[c]        = working[c];
       in_load[c]        = cst_q[c] == CtxLoad;
-      slot_valid[c*2]   = sl_valid_q[c*2];
-      slot_valid[c*2+1] = sl_valid_q[c*2+1];
+      may_write[c]      = working[c] || cst_q[c] == CtxDrain;
+      slot_valid[c*2]   = sl_valid_q[c*2] || sl_ann_q[c*2];
+      slot_valid[c*2+1] = sl_valid_q[c*2+1] || sl_ann_q[c*2+1];
     end
   end
   for (genvar u = 0; u < NU; u++) begin : g_job_checks
@@ -824,7 +923,7 @@ module fga_qr_engine #(
     assign jc      = job_ctx[u];
     assign js      = job_slot[u];
     assign jv      = job_valid[u];
-    assign slot_ok = slot_valid[{jc, js}] && in_elim[jc];
+    assign slot_ok = slot_valid[{jc, js}] && in_work[jc];
     assert property (@(posedge clk_i) disable iff (!rst_ni) jv |-> slot_ok);
   end
   // A busy column moves only when its job ends, and never takes a reflection that has
@@ -836,6 +935,7 @@ module fga_qr_engine #(
         for (int j = 0; j < MaxCols; j++) begin
           if (busy_q[c*MaxCols + j])
             assert (!busy_d[c*MaxCols + j] || applied_d[c*MaxCols + j] == applied_q[c*MaxCols + j]);
+          if (busy_d[c*MaxCols + j] && !busy_q[c*MaxCols + j]) assert (loaded[c][j]);
           if (cst_q[c] == CtxElim && 6'(j) < cols_of[c])
             assert (applied_q[c*MaxCols + j] <= kev_q[c]);
         end
@@ -843,7 +943,7 @@ module fga_qr_engine #(
     end
   end
   // The loader writes only a context it is loading; the Update units only contexts
-  // being eliminated (no two contexts write one bank entry).
+  // being loaded, eliminated or drained (no two contexts write one bank entry).
   assert property (@(posedge clk_i) disable iff (!rst_ni)
                    (ld_val_we || ld_pat_we) |-> in_load[ld_ctx]);
   for (genvar u = 0; u < NU; u++) begin : g_wr_checks
@@ -851,7 +951,7 @@ module fga_qr_engine #(
     logic [CtxBits-1:0] wctx;
     assign we   = unit_wr_en[u] != '0;
     assign wctx = unit_wr_addr[u][AddrBits-1:6];
-    assert property (@(posedge clk_i) disable iff (!rst_ni) we |-> in_elim[wctx]);
+    assert property (@(posedge clk_i) disable iff (!rst_ni) we |-> may_write[wctx]);
   end
   // A loaded value never meets an Update unit's write in its bank.
   assert property (@(posedge clk_i) disable iff (!rst_ni) ld_val_we |-> !ld_wr_block);

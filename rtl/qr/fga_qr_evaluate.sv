@@ -7,8 +7,11 @@
 //   engine's shared read port, copying each into the v buffer, and form
 //   s = sumsq(x) with the thread's 8 partials and the tree
 //   s == +-0: publish a null reflection (rank-deficient column, R_kk = x_0)
-//   else: root = sqrt(s); alpha = sign(x_0) ? root : -root; v_0 = x_0 - alpha;
-//         beta = 1 / (s - x_0 * alpha); write v_0 into the v buffer; publish
+//   else: announce the reflection (S is known and the v buffer holds x, so the Update
+//         units may form the dot products' rows below k); root = sqrt(s);
+//         alpha = sign(x_0) ? root : -root; v_0 = x_0 - alpha, written into the v buffer
+//         as soon as it is known (the Update units' pivot-row terms may go);
+//         beta = 1 / (s - x_0 * alpha); publish
 // Residual mode: s = sumsq of the given rows of the given column, relative row index
 // r - k (k = n_elim), +0 when there is no row.
 //
@@ -42,6 +45,12 @@ module fga_qr_evaluate #(
   output logic                 v_we_o,
   output logic [TBits+6:0]     v_addr_o,  // {context, slot, row}
   output logic [31:0]          v_data_o,
+  // A reflection announced (per thread = context): s is not zero, the v buffer holds
+  // x for the rows of S (v_0 comes with the publication)
+  output logic [Threads-1:0]   ann_o,
+  output logic [Threads*64-1:0] ann_s_o,
+  // v_0 of the thread's reflection written into the v buffer this cycle
+  output logic [Threads-1:0]   v0_o,
   // Results: a reflection published, or a residual
   output logic                 pub_o,
   output logic                 res_o,
@@ -95,6 +104,8 @@ module fga_qr_evaluate #(
   logic [4:0]  unit_flags_q [Threads];  // square root and divide (no package struct in an array)
   logic [MulSlack-1:0] addhist_q, addhist_d;       // a multiply-add issued 1..4 cycles ago
   logic [1:0]          reshist_q, reshist_d;       // a scalar add issued 1..2 cycles ago
+  logic [Threads-1:0]  v0_pend_q, v0_pend_d;       // v_0 known, not yet in the v buffer
+  logic [Threads-1:0]  v0_in_q, v0_in_d;           // v_0 in the v buffer
 
   logic swap, late;
   always_comb begin
@@ -153,7 +164,8 @@ module fga_qr_evaluate #(
       rid[t]  = IdV0;
       want_sqrt[t] = ph_q[t] == ESqrt;
       want_div[t]  = ph_q[t] == EDiv;
-      want_pub[t]  = ph_q[t] == EPub;
+      // A reflection is published once its v_0 is in the v buffer.
+      want_pub[t]  = ph_q[t] == EPub && (residual_q[t] || sum_q[t][30:0] == 31'd0 || v0_in_q[t]);
       unique case (ph_q[t])
         EInit: begin
           op[t]  = fga_pkg::LaneInit;
@@ -195,8 +207,8 @@ module fga_qr_evaluate #(
 
   // One lane operation, one square root, one divide and one publication per cycle:
   // the lowest-numbered thread that wants each.
-  logic             go, sqrt_go, div_go, pub_go;
-  logic [TBits-1:0] who, sqrt_who, div_who, pub_who;
+  logic             go, sqrt_go, div_go, pub_go, v0_go;
+  logic [TBits-1:0] who, sqrt_who, div_who, pub_who, v0_who;
   logic             dot_now;  // the issue register holds a pivot read (v buffer write)
 
   always_comb begin
@@ -204,14 +216,16 @@ module fga_qr_evaluate #(
     sqrt_go = 1'b0;  sqrt_who = '0;
     div_go = 1'b0;   div_who = '0;
     pub_go = 1'b0;   pub_who = '0;
+    v0_go = 1'b0;    v0_who = '0;
     for (int t = Threads - 1; t >= 0; t--) begin
       if (can[t])       begin go = 1'b1;      who = TBits'(t);      end
       if (want_sqrt[t]) begin sqrt_go = 1'b1; sqrt_who = TBits'(t); end
       if (want_div[t])  begin div_go = 1'b1;  div_who = TBits'(t);  end
       if (want_pub[t])  begin pub_go = 1'b1;  pub_who = TBits'(t);  end
+      if (v0_pend_q[t]) begin v0_go = 1'b1;   v0_who = TBits'(t);   end
     end
     // v_0 goes into the v buffer only in a cycle without a pivot read's copy.
-    if (dot_now) pub_go = 1'b0;
+    if (dot_now) v0_go = 1'b0;
   end
 
   // Issue register: the decision of the previous cycle, as the lane sees it.
@@ -230,6 +244,12 @@ module fga_qr_evaluate #(
   always_comb begin
     addhist_d = {addhist_q[MulSlack-2:0], go && op[who] == fga_pkg::LaneDot};
     reshist_d = {reshist_q[0], go && op[who] == fga_pkg::LaneAdd};
+    v0_pend_d = v0_pend_q;
+    v0_in_d   = v0_in_q;
+    if (v0_go) begin
+      v0_pend_d[v0_who] = 1'b0;
+      v0_in_d[v0_who]   = 1'b1;
+    end
     for (int i = 0; i < Threads * 8; i++) rdy_d[i] = (rdy_q[i] != 4'd0) ? rdy_q[i] - 4'd1 : 4'd0;
     for (int t = 0; t < Threads; t++) begin
       ph_d[t]   = ph_q[t];
@@ -274,9 +294,12 @@ module fga_qr_evaluate #(
       if (div_go && div_who == TBits'(t)) ph_d[t] = EDivWait;
       if (div_out && div_tag == TBits'(t)) ph_d[t] = EPub;
       if (pub_go && pub_who == TBits'(t)) ph_d[t] = EIdle;
+      if (lane_res_valid && lane_res_id == {TBits'(t), IdV0}) v0_pend_d[t] = 1'b1;
       if (start_i && ctx_i == TBits'(t)) begin
-        ph_d[t]  = EInit;
-        rem_d[t] = rows_i;
+        ph_d[t]      = EInit;
+        rem_d[t]     = rows_i;
+        v0_pend_d[t] = 1'b0;
+        v0_in_d[t]   = 1'b0;
       end
     end
   end
@@ -291,6 +314,8 @@ module fga_qr_evaluate #(
       for (int i = 0; i < Threads * 8; i++) rdy_q[i] <= '0;
       addhist_q   <= '0;
       reshist_q   <= '0;
+      v0_pend_q   <= '0;
+      v0_in_q     <= '0;
       iss_valid_q <= 1'b0;
       iss_op_q    <= fga_pkg::LaneNop;
     end else begin
@@ -302,6 +327,8 @@ module fga_qr_evaluate #(
       for (int i = 0; i < Threads * 8; i++) rdy_q[i] <= rdy_d[i];
       addhist_q   <= addhist_d;
       reshist_q   <= reshist_d;
+      v0_pend_q   <= v0_pend_d;
+      v0_in_q     <= v0_in_d;
       iss_valid_q <= go;
       iss_op_q    <= op[who];
     end
@@ -352,11 +379,15 @@ module fga_qr_evaluate #(
   assign aux_addr_o = {iss_t_q, iss_row_q};
   assign aux_col_o  = col_q[iss_t_q];
 
-  // x goes to the v buffer as it is read; v_0 replaces row k when the reflection is known.
-  assign v_we_o   = dot_now || (pub_go && !residual_q[pub_who] && !out_null_o);
+  // x goes to the v buffer as it is read; v_0 replaces row k as soon as it is known.
+  assign v_we_o   = dot_now || v0_go;
   assign v_addr_o = dot_now ? {iss_t_q, k_q[iss_t_q][0], iss_row_q}
-                            : {pub_who, k_q[pub_who][0], k_q[pub_who]};
-  assign v_data_o = dot_now ? x : v0_q[pub_who];
+                            : {v0_who, k_q[v0_who][0], k_q[v0_who]};
+  assign v_data_o = dot_now ? x : v0_q[v0_who];
+  always_comb begin
+    v0_o = '0;
+    if (v0_go) v0_o[v0_who] = 1'b1;
+  end
 
   logic [Threads*5-1:0] lane_flags;
   logic                 unused_wr_valid;
@@ -429,6 +460,13 @@ module fga_qr_evaluate #(
   always_comb begin
     idle_o = '0;
     for (int t = 0; t < Threads; t++) idle_o[t] = (ph_q[t] == EIdle);
+  end
+
+  always_comb begin
+    for (int t = 0; t < Threads; t++) begin
+      ann_o[t]               = ph_q[t] == ECheck && !residual_q[t] && lane_acc0[t*32 +: 31] != 31'd0;
+      ann_s_o[t*64 +: 64] = s_rows_q[t];
+    end
   end
 
   assign pub_o       = pub_go && !residual_q[pub_who];

@@ -1,15 +1,18 @@
 // fga_qr_update: one Update unit of the QR engine (docs/architecture.md, "QR engine").
 //
 // Holds up to two jobs (threads 0 and 1, each with its own bank of the lanes' partials).
-// A job is a context, a published reflection k (its row set S, beta, and v in the v
-// buffer) and up to Lanes of the unit's own columns that have exactly k reflections
-// applied. Lane l works on the job's column lane_col[l]; all lanes take the same
+// A job is a context, a reflection k (its row set S and v in the v buffer) and up to
+// Lanes of the unit's own columns that have exactly k reflections applied. The job may
+// be given as soon as the reflection is announced (S known, v holding x below row k);
+// it waits for v_0 (in the v buffer) for the pivot row's term and for the publication
+// (beta in the slot) for the scale. Lane l works on the job's column lane_col[l]; all lanes take the same
 // operation in the same cycle, so one bank address and one v-buffer address serve them.
 // A job's operations, in order:
 //
 //   init      the bank's partials := -0
-//   D phase   for r in S (increasing): partial (r - k) mod 8 += v_r * y_r
+//   D phase   for r in S, r > k (increasing): partial (r - k) mod 8 += v_r * y_r
 //   tree      (0,1) (2,3) (4,5) (6,7) (0,2) (4,6) (0,4): P_a := P_a + P_b on the adder
+//   row k     once v_0 is known: P_0 += v_0 * y_k (the pivot row's term last)
 //   scale     t := beta * P_0
 //   U phase   for r in S: y_r := y_r - t * v_r, written back to the bank
 //   done      one-cycle pulse when the last write lands; the engine then marks the columns
@@ -27,8 +30,9 @@ module fga_qr_update #(
   parameter int unsigned Lanes   = 4,
   parameter int unsigned NCols   = 8,  // columns (banks) of this unit
   parameter int unsigned CtxBits = 2,
-  // Derived; leave at its default.
-  parameter int unsigned LocBits = (NCols > 1) ? $clog2(NCols) : 1
+  // Derived; leave at their defaults.
+  parameter int unsigned LocBits = (NCols > 1) ? $clog2(NCols) : 1,
+  parameter int unsigned Slots   = 2 ** (CtxBits + 1)  // reflection slots {context, k mod 2}
 ) (
   input  logic                     clk_i,
   input  logic                     rst_ni,
@@ -40,9 +44,12 @@ module fga_qr_update #(
   input  logic                     job_slot_i,
   input  logic [5:0]               job_k_i,
   input  logic [63:0]              job_s_i,
-  input  logic [31:0]              job_beta_i,
   input  logic [Lanes-1:0]         job_lane_en_i,   // lanes 0 .. n-1
   input  logic [Lanes*LocBits-1:0] job_lane_col_i,  // local column of each lane
+  // Reflection slots: v_0 in the v buffer, published (beta known), beta
+  input  logic [Slots-1:0]         slot_v0_i,
+  input  logic [Slots-1:0]         slot_pub_i,
+  input  logic [Slots*32-1:0]      slot_beta_i,
   // v buffer
   output logic [CtxBits+6:0]       v_addr_o,        // {context, slot, row}
   input  logic [31:0]              v_data_i,
@@ -78,7 +85,7 @@ module fga_qr_update #(
   localparam int unsigned MulSlack = fga_pkg::QR_MUL_LAT;
   localparam logic [3:0] DoneWait  = 4'(fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT);
 
-  typedef enum logic [2:0] {TIdle, TInit, TDot, TTree, TScale, TUpd, TDrain} phase_e;
+  typedef enum logic [2:0] {TIdle, TInit, TDot, TTree, TRow, TScale, TUpd, TDrain} phase_e;
 
   // ---------------------------------------------------------------------------
   // Threads
@@ -90,7 +97,6 @@ module fga_qr_update #(
   logic                     slot_q [2];
   logic [5:0]               k_q [2];
   logic [63:0]              s_q [2];
-  logic [31:0]              beta_q [2];
   logic [Lanes-1:0]         lane_en_q [2];
   logic [Lanes*LocBits-1:0] lane_col_q [2];
   logic [63:0]              rem_q [2];
@@ -113,11 +119,13 @@ module fga_qr_update #(
   assign take        = job_valid_i && job_ready_o;
   assign take_thread = (ph_q[0] == TIdle) ? 1'b0 : 1'b1;
 
-  logic swap;
+  logic swap, early;
   always_comb begin
-    swap = 1'b0;
+    swap  = 1'b0;
+    early = 1'b0;
 `ifdef FGA_MUTANTS
-    swap = (mutant == fga_pkg::MUT_QR_SWAP_PAIR);
+    swap  = (mutant == fga_pkg::MUT_QR_SWAP_PAIR);
+    early = (mutant == fga_pkg::MUT_QR_EARLY_ROW);
 `endif
   end
 
@@ -153,9 +161,15 @@ module fga_qr_update #(
           can[t] = rdy_q[{t[0], qa[t]}] == 4'd0 && rdy_q[{t[0], qb[t]}] == 4'd0 &&
                    !addhist_q[MulSlack-1];
         end
+        TRow: begin
+          // The pivot row's term, into partial 0 (part[t] = 0), once v_0 is known.
+          op[t]  = fga_pkg::LaneDot;
+          can[t] = (slot_v0_i[{ctx_q[t], slot_q[t]}] || early) &&
+                   rdy_q[{t[0], 3'd0}] <= 4'(MulSlack);
+        end
         TScale: begin
           op[t]  = fga_pkg::LaneMul;
-          can[t] = rdy_q[{t[0], 3'd0}] == 4'd0;
+          can[t] = rdy_q[{t[0], 3'd0}] == 4'd0 && slot_pub_i[{ctx_q[t], slot_q[t]}];
         end
         TUpd: begin
           op[t]  = fga_pkg::LaneUpd;
@@ -208,7 +222,8 @@ module fga_qr_update #(
       if (go && who == t[0]) begin
         unique case (ph_q[t])
           TInit: begin
-            ph_d[t]  = TDot;
+            ph_d[t]   = (rem_q[t] == 64'd0) ? TTree : TDot;  // S = {k}
+            step_d[t] = 3'd0;
             for (int q = 0; q < 8; q++) rdy_d[t*8 + q] = 4'd1;
           end
           TDot: begin
@@ -222,7 +237,14 @@ module fga_qr_update #(
           TTree: begin
             rdy_d[{t[0], qa[t]}] = ReadyTree;
             step_d[t] = step_q[t] + 3'd1;
-            if (step_q[t] == 3'd6) ph_d[t] = TScale;
+            if (step_q[t] == 3'd6) begin
+              ph_d[t]  = TRow;
+              rem_d[t] = 64'd1 << k_q[t];
+            end
+          end
+          TRow: begin
+            rdy_d[{t[0], 3'd0}] = ReadyDot;
+            ph_d[t] = TScale;
           end
           TScale: begin
             trdy_d[t] = ReadyMul;
@@ -241,7 +263,7 @@ module fga_qr_update #(
       end
       if (take && take_thread == t[0]) begin
         ph_d[t]  = TInit;
-        rem_d[t] = job_s_i;
+        rem_d[t] = job_s_i & ~(64'd1 << job_k_i);
         if (ph_q[!t[0]] == TIdle) older_d = t[0];
       end
     end
@@ -291,7 +313,6 @@ module fga_qr_update #(
       slot_q[take_thread]     <= job_slot_i;
       k_q[take_thread]        <= job_k_i;
       s_q[take_thread]        <= job_s_i;
-      beta_q[take_thread]     <= job_beta_i;
       lane_en_q[take_thread]  <= job_lane_en_i;
       lane_col_q[take_thread] <= job_lane_col_i;
     end
@@ -306,6 +327,8 @@ module fga_qr_update #(
   assign iss_ctx      = ctx_q[iss_t_q];
   assign iss_lane_en  = lane_en_q[iss_t_q];
   assign iss_lane_col = lane_col_q[iss_t_q];
+  logic [31:0] iss_beta;  // the scale's beta, from the job's (published) slot
+  assign iss_beta     = slot_beta_i[{iss_ctx, slot_q[iss_t_q]}*32 +: 32];
   assign rd_addr_o    = {iss_ctx, iss_row_q};
   assign v_addr_o     = {iss_ctx, slot_q[iss_t_q], iss_row_q};
 
@@ -335,7 +358,7 @@ module fga_qr_update #(
       .rst_ni     (rst_ni),
       .op_valid_i (iss_valid_q && iss_lane_en[l]),
       .op_i       (iss_op_q),
-      .a_i        ((iss_op_q == fga_pkg::LaneMul) ? beta_q[iss_t_q] : v_data_i),
+      .a_i        ((iss_op_q == fga_pkg::LaneMul) ? iss_beta : v_data_i),
       .b_i        ((iss_op_q == fga_pkg::LaneMul) ? acc0 : y),
       .present_i  (present),
       .sub_i      (1'b0),
@@ -416,6 +439,10 @@ module fga_qr_update #(
   assign both_done = ph_q[0] == TDrain && wait_q[0] == 4'd0 && ph_q[1] == TDrain &&
                      wait_q[1] == 4'd0;
   assert property (@(posedge clk_i) disable iff (!rst_ni) !both_done);
+  // The pivot row's term is read only once v_0 is in the v buffer (the mutant reads x_0).
+  logic row_early;
+  assign row_early = go && ph_q[who] == TRow && !slot_v0_i[{ctx_q[who], slot_q[who]}];
+  assert property (@(posedge clk_i) disable iff (!rst_ni) !row_early || early);
   // Lanes write the same row.
   for (genvar l = 1; l < Lanes; l++) begin : g_lockstep
     assert property (@(posedge clk_i) disable iff (!rst_ni)

@@ -165,6 +165,38 @@ TEST(FGA_QR_SUITE, LioWalkingBlocks) { lioTest("walking", 0.0); }
 TEST(FGA_QR_SUITE, LioParkBlocks) { lioTest("park", 0.0); }
 TEST(FGA_QR_SUITE, LioKittiGpsBlocks) { lioTest("kitti-gps", 0.0); }
 
+// One block at a time, no idle, no back-pressure: the latency of one block alone (its
+// cycles word: header accepted to the end of its elimination), the figure the column
+// chain sets. Printed, not asserted (a benchmark figure); the words are checked.
+TEST(FGA_QR_SUITE, SingleBlockLatency) {
+  QrVerifyFragment f = fragment();
+  std::string why;
+  std::vector<QrBlock> blocks = lioTraceBlocks("walking", 12, 0.0, tbOptions().seed + 12, &why);
+  if (blocks.empty()) GTEST_SKIP() << why;
+  std::vector<QrBlock> pick;
+  for (const QrBlock& b : blocks)
+    if (b.rows == 39 && b.cols == 31 && pick.size() < 4) pick.push_back(b);
+  const std::vector<QrBlock> damped = lioTraceBlocks("walking", 12, 1e-3, tbOptions().seed + 12, &why);
+  for (const QrBlock& b : damped)
+    if (b.rows == 54 && b.cols == 31 && pick.size() < 8) pick.push_back(b);
+  QrRunConfig cfg = baseConfig(12);
+  cfg.idle_prob = 0.0;
+  cfg.backpressure_prob = 0.0;
+  cfg.max_in_flight = 1;
+  const QrRunStats s = runAndCheck(qrItemsFromBlocks(pick), cfg, &f);
+  double sum[2] = {0, 0};
+  int n[2] = {0, 0};
+  for (std::size_t i = 0; i < pick.size() && i < s.cycle_words.size(); ++i) {
+    const int kind = pick[i].rows == 54 ? 1 : 0;
+    sum[kind] += s.cycle_words[i];
+    ++n[kind];
+  }
+  std::printf("  one block alone: 39x31 LIO %.0f cycles (%d blocks), 54x31 damped %.0f cycles (%d blocks)\n",
+              n[0] ? sum[0] / n[0] : 0.0, n[0], n[1] ? sum[1] / n[1] : 0.0, n[1]);
+  EXPECT_GT(n[0], 0) << "no 39x31 block in the walking trace";
+  finish(f);
+}
+
 TEST(FGA_QR_SUITE, DampedBlocks) {
   QrVerifyFragment f = fragment();
   std::string why;
@@ -399,7 +431,7 @@ TEST(FGA_QR_SUITE, MutantsAreCaught) {
   const std::vector<QrBlock> lio = randomWindowBlocks(4, 0.0, tbOptions().seed + 11);
   blocks.insert(blocks.end(), lio.begin(), lio.end());
   const std::vector<QrItem> items = qrItemsFromBlocks(blocks);
-  for (unsigned mutant : {0u, 20u, 21u, 22u}) {
+  for (unsigned mutant : {0u, 20u, 21u, 22u, 23u}) {
     QrRunConfig cfg = baseConfig(11);
     cfg.mutant = mutant;
     cfg.max_in_flight = 0;
