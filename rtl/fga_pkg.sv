@@ -66,7 +66,7 @@ package fga_pkg;
   localparam int unsigned MUT_BSUB_ORDER      = 30;  // back substitution: R part in increasing c
   localparam int unsigned MUT_BSUB_STALE      = 31;  // back substitution: T part uses this keyframe's delta
   localparam int unsigned MUT_ASM_ROW         = 32;  // assembly: two factor rows swapped
-  localparam int unsigned MUT_TAU_ROW         = 33;  // tau row written one row off
+  localparam int unsigned MUT_TAU_EARLY       = 33;  // forwarded tau row's pivot before the row is in
 
   // ---------------------------------------------------------------------------
   // QR engine

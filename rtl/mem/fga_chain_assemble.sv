@@ -5,9 +5,11 @@
 // keyframe j's records in stream order. Columns [x_j | x_{j+1} | rhs] (31, 30
 // eliminated), or [x_j | rhs] (16, 15 eliminated) for the last keyframe. Per column:
 // the pattern (each source's rows that carry the column, from fga_pkg::rec_col_mask),
-// then the values of its set rows in increasing row, each read from the value memory
-// (records) or the tau buffer at fga_pkg::rec_offset. One word per cycle; the memories'
-// read registers are the output stage's data.
+// then the values of its record rows in increasing row, each read from the value memory
+// at fga_pkg::rec_offset. tau_j's values are not sent: the header asks the engine to
+// forward them from block j - 1 ([23:20] = tau_rows_i), and every block but the last
+// holds its rows for the next ([19]). One word per cycle; the value memory's read
+// register is the output stage's data.
 module fga_chain_assemble #(
   parameter int unsigned MaxRecPerKf = 8,
   parameter int unsigned KfBits      = 6,
@@ -32,13 +34,10 @@ module fga_chain_assemble #(
   input  logic [2:0]         rec_type_i,
   input  logic [4:0]         rec_rows_i,
   input  logic [MemBits-1:0] rec_addr_i,
-  // Value memory and tau buffer, synchronous reads.
+  // Value memory, synchronous read.
   output logic               mem_re_o,
   output logic [MemBits-1:0] mem_addr_o,
   input  logic [31:0]        mem_data_i,
-  output logic               tau_re_o,
-  output logic [7:0]         tau_addr_o,
-  input  logic [31:0]        tau_data_i,
   // To the QR engine.
   output logic               out_valid_o,
   input  logic               out_ready_i,
@@ -46,7 +45,7 @@ module fga_chain_assemble #(
   output logic               out_last_o
 );
 
-  localparam int unsigned NSrc = MaxRecPerKf + 1;  // source 0: tau
+  localparam int unsigned NSrc = MaxRecPerKf + 1;  // source 0: tau (pattern only)
 
   if (MaxRecPerKf < 1 || MaxRecPerKf > 15) begin : g_param_check
     $error("fga_chain_assemble: MaxRecPerKf 1..15");
@@ -62,7 +61,8 @@ module fga_chain_assemble #(
   logic [3:0]         nsrc_q, nsrc_d;      // sources in use (tau counted)
   logic [6:0]         rows_q, rows_d;
   logic [4:0]         col_q, col_d;
-  logic [63:0]        rem_q, rem_d;        // set rows of this column not yet sent
+  logic [4:0]         tau_rows_q, tau_rows_d;
+  logic [63:0]        rem_q, rem_d;        // record rows of this column not yet sent
   logic [2:0]         src_type_q [NSrc];
   logic [4:0]         src_rows_q [NSrc];
   logic [6:0]         src_base_q [NSrc];
@@ -77,7 +77,7 @@ module fga_chain_assemble #(
   logic               out_valid_q, out_valid_d;
   logic               out_last_q, out_last_d;
   logic [31:0]        word_q, word_d;
-  logic [1:0]         out_sel_q, out_sel_d;  // 0 word, 1 value memory, 2 tau buffer
+  logic               out_sel_q, out_sel_d;  // 0 word, 1 value memory
   logic               advance;               // the output stage takes a word this cycle
   logic               done_q, done_d;
 
@@ -131,7 +131,6 @@ module fga_chain_assemble #(
   end
 
   assign mem_addr_o = src_addr_q[src] + MemBits'(offset);
-  assign tau_addr_o = offset[7:0];
 
   // ---------------------------------------------------------------------------
   // State machine
@@ -155,7 +154,7 @@ module fga_chain_assemble #(
     word_d       = word_q;
     out_sel_d    = out_sel_q;
     mem_re_o     = 1'b0;
-    tau_re_o     = 1'b0;
+    tau_rows_d   = tau_rows_q;
     done_d       = 1'b0;
     if (out_valid_q && out_ready_i) out_valid_d = 1'b0;
     unique case (state_q)
@@ -167,6 +166,7 @@ module fga_chain_assemble #(
           idx_d      = 4'd0;
           nsrc_d     = 4'd1;
           rows_d     = {2'd0, tau_rows_i};
+          tau_rows_d = tau_rows_i;
           src_we     = 1'b1;  // source 0: tau, laid out as a linear prior
           src_type_d = fga_pkg::REC_LINEAR;
           src_rows_d = tau_rows_i;
@@ -189,8 +189,8 @@ module fga_chain_assemble #(
         if (advance) begin
           out_valid_d = 1'b1;
           out_last_d  = 1'b0;
-          out_sel_d   = 2'd0;
-          word_d      = {8'(kf_q), 6'd0,
+          out_sel_d   = 1'b0;
+          word_d      = {8'(kf_q), tau_rows_q[3:0], !last_q, 1'b0,
                          6'((rows_q < (last_q ? 7'd15 : 7'd30)) ? rows_q : (last_q ? 7'd15 : 7'd30)),
                          {1'b0, cols}, rows_q[5:0]};
           state_d     = AsPat0;
@@ -200,9 +200,9 @@ module fga_chain_assemble #(
         if (advance) begin
           out_valid_d = 1'b1;
           out_last_d  = 1'b0;
-          out_sel_d   = 2'd0;
+          out_sel_d   = 1'b0;
           word_d      = pattern[31:0];
-          rem_d       = pattern;
+          rem_d       = pattern & ~((64'd1 << tau_rows_q) - 64'd1);
           state_d     = AsPat1;
         end
       end
@@ -210,8 +210,8 @@ module fga_chain_assemble #(
         if (advance) begin
           out_valid_d = 1'b1;
           out_last_d  = last_col && (rem_q == 64'd0);
-          out_sel_d   = 2'd0;
-          word_d      = rem_q[63:32];
+          out_sel_d   = 1'b0;
+          word_d      = rem_q[63:32];  // above tau's rows: the whole pattern word
           if (rem_q != 64'd0) begin
             state_d = AsValues;
           end else if (last_col) begin
@@ -227,13 +227,8 @@ module fga_chain_assemble #(
           out_valid_d = 1'b1;
           out_last_d  = last_col && (rem_next == 64'd0);
           rem_d       = rem_next;
-          if (src == 4'd0) begin
-            tau_re_o  = 1'b1;
-            out_sel_d = 2'd2;
-          end else begin
-            mem_re_o  = 1'b1;
-            out_sel_d = 2'd1;
-          end
+          mem_re_o    = 1'b1;
+          out_sel_d   = 1'b1;
           if (rem_next == 64'd0) begin
             if (last_col) begin
               state_d = AsFlush;
@@ -264,11 +259,12 @@ module fga_chain_assemble #(
       nsrc_q       <= 4'd0;
       rows_q       <= 7'd0;
       col_q        <= 5'd0;
+      tau_rows_q   <= 5'd0;
       rem_q        <= 64'd0;
       rows_valid_q <= 1'b0;
       out_valid_q  <= 1'b0;
       out_last_q   <= 1'b0;
-      out_sel_q    <= 2'd0;
+      out_sel_q    <= 1'b0;
       done_q       <= 1'b0;
     end else begin
       state_q      <= state_d;
@@ -278,6 +274,7 @@ module fga_chain_assemble #(
       nsrc_q       <= nsrc_d;
       rows_q       <= rows_d;
       col_q        <= col_d;
+      tau_rows_q   <= tau_rows_d;
       rem_q        <= rem_d;
       rows_valid_q <= rows_valid_d;
       out_valid_q  <= out_valid_d;
@@ -305,13 +302,7 @@ module fga_chain_assemble #(
   assign done_o       = done_q;
   assign out_valid_o  = out_valid_q;
   assign out_last_o   = out_last_q;
-  always_comb begin
-    unique case (out_sel_q)
-      2'd1:    out_data_o = mem_data_i;
-      2'd2:    out_data_o = tau_data_i;
-      default: out_data_o = word_q;
-    endcase
-  end
+  assign out_data_o   = out_sel_q ? mem_data_i : word_q;
 
 `ifndef YOSYS
   // A block never has more rows than the engine takes (the loader's capacity check).

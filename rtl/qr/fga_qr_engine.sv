@@ -18,7 +18,12 @@
 //   jobs          an idle unit gets the columns of one (context, reflection); the one
 //                 holding the next pivot column (k + 1) goes first
 //   Evaluate      the next pivot k of a context once column k has k reflections and
-//                 slot k mod 2 is free; the residual once every column is done
+//                 slot k mod 2 is free (and, for k < T, its forwarded row k is in); the
+//                 residual once every column is done
+//   forwarding    a block may take its first T rows from the block loaded before it
+//                 (a chain solver's tau): row r is copied from that block's row h + r
+//                 (h = its n_elim - T) once final, column h + c to column c and the
+//                 last column to the last; the block before is kept until then
 module fga_qr_engine #(
   parameter int unsigned MaxRows  = 54,
   parameter int unsigned MaxCols  = 31,
@@ -63,7 +68,8 @@ module fga_qr_engine #(
 
   // A block is eliminated while it loads (CtxLoad); a rejected one drains the work it
   // started (CtxDrain) before its status goes out.
-  typedef enum logic [2:0] {CtxFree, CtxLoad, CtxElim, CtxDrain, CtxOut} ctx_state_e;
+  // A block kept for the next one's forwarded rows waits in CtxHeld after its output.
+  typedef enum logic [2:0] {CtxFree, CtxLoad, CtxElim, CtxDrain, CtxOut, CtxHeld} ctx_state_e;
 
   // ---------------------------------------------------------------------------
   // Context state
@@ -130,12 +136,27 @@ module fga_qr_engine #(
   // Header fields of every context (docs/qr-engine.md).
   logic [5:0] cols_of [Contexts];
   logic [5:0] nelim_of [Contexts];
+  logic [5:0] fwd_of [Contexts];   // T: rows forwarded from the block before
   always_comb begin
     for (int c = 0; c < Contexts; c++) begin
       cols_of[c]  = hdr_q[c][11:6];
       nelim_of[c] = hdr_q[c][17:12];
+      fwd_of[c]   = {2'd0, hdr_q[c][23:20]};
     end
   end
+
+  // Forwarding state. The last block loaded with the hold bit ([19]) is prev_ctx_q until
+  // the next header: a block with T > 0 binds to it (src_q, its rows from h = fsh_q), any
+  // other releases it. A kept context is freed only once released.
+  logic               prev_valid_q;
+  logic [CtxBits-1:0] prev_ctx_q;
+  logic               keep_q [Contexts];    // not freed yet: a later block may take rows
+  logic               bound_q [Contexts];   // succ_q takes rows from this context
+  logic [CtxBits-1:0] succ_q [Contexts];
+  logic [CtxBits-1:0] src_q [Contexts];     // the context this one's rows come from
+  logic [5:0]         fsh_q [Contexts];     // h: its row and column of forwarded row 0
+  logic [5:0]         fdone_q [Contexts];   // forwarded rows written
+  logic [5:0]         fpos_q [Contexts];    // next column of the row being written
 
   // ---------------------------------------------------------------------------
   // Loader
@@ -174,6 +195,7 @@ module fga_qr_engine #(
     .free_valid_i(free_valid),
     .free_ctx_i  (free_ctx),
     .wr_block_i  (ld_wr_block),
+    .fwd_ok_i    (fwd_ok),
     .hdr_o       (ld_hdr),
     .ctx_o       (ld_ctx),
     .hdr_word_o  (ld_hdr_word),
@@ -213,14 +235,18 @@ module fga_qr_engine #(
       localparam int unsigned Col = u % UPG + i * UPG;
       localparam int unsigned Grp = u / UPG;
       if (Col < MaxCols) begin : g_col
-        logic                we, ld_here;
+        logic                we, ld_here, cp_here;
         logic [AddrBits-1:0] waddr;
         logic [31:0]         wdata, rdata0;
-        // An Update unit's write goes first; the loader waits (ld_wr_block).
+        // An Update unit's write goes first; the loader waits (ld_wr_block), then the
+        // forwarding copy (cp_block).
         assign ld_here = ld_val_we && ld_col == 6'(Col) && 32'(ld_ctx) % Groups == Grp;
-        assign we      = unit_wr_en[u][i] || ld_here;
-        assign waddr   = unit_wr_en[u][i] ? unit_wr_addr[u] : {ld_ctx, ld_row};
-        assign wdata   = unit_wr_en[u][i] ? unit_wr_data[u][i*32 +: 32] : ld_val_data;
+        assign cp_here = cp_go && cp_bcol == 6'(Col) && 32'(cp_dst) % Groups == Grp;
+        assign we      = unit_wr_en[u][i] || ld_here || cp_here;
+        assign waddr   = unit_wr_en[u][i] ? unit_wr_addr[u] :
+                         ld_here ? {ld_ctx, ld_row} : {cp_dst, cp_brow};
+        assign wdata   = unit_wr_en[u][i] ? unit_wr_data[u][i*32 +: 32] :
+                         ld_here ? ld_val_data : cp_data;
         fga_qr_bank #(.AddrBits(AddrBits)) u_bank (
           .clk_i   (clk_i),
           .we_i    (we),
@@ -295,6 +321,7 @@ module fga_qr_engine #(
       early = kc != 6'd0 && applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc - 6'd1 &&
               busy_q[c*MaxCols + 32'(kc[ColBits-1:0])];
       pivot_ready = (kc < nelim_of[c]) && loaded[c][kc[ColBits-1:0]] &&
+                    (kc >= fwd_of[c] || fdone_q[c] > kc || (fwd_mut && fdone_q[c] == kc)) &&
                     !sl_valid_q[c*2 + 32'(kc[0])] &&
                     !sl_ann_q[c*2 + 32'(kc[0])] &&
                     (early || (applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc &&
@@ -618,7 +645,7 @@ module fga_qr_engine #(
     .col_o      (out_col),
     .alpha_i    (alpha_q[32'(out_ctx)*MaxCols + 32'(out_col)]),
     .pat_i      (pat_q[32'(out_ctx)*MaxCols + 32'(out_col)]),
-    .aux_gnt_i  (!ev_aux_req),
+    .aux_gnt_i  (!ev_aux_req && !cp_aux),
     .aux_addr_o (out_aux_addr),
     .aux_data_i (aux_data),
     .out_valid_o(out_valid_o),
@@ -628,9 +655,82 @@ module fga_qr_engine #(
     .free_o     (out_free)
   );
 
-  // The Evaluate unit has the shared read port whenever it asks.
-  assign aux_addr = ev_aux_req ? ev_aux_addr : out_aux_addr;
-  assign aux_col  = ev_aux_req ? ev_aux_col : ColBits'(out_col);
+  // The Evaluate unit has the shared read port whenever it asks, then the forwarding
+  // copy, then the output.
+  assign aux_addr = ev_aux_req ? ev_aux_addr : cp_aux ? {cp_src, cp_arow} : out_aux_addr;
+  assign aux_col  = ev_aux_req ? ev_aux_col : cp_aux ? cp_acol[ColBits-1:0] : ColBits'(out_col);
+
+  // ---------------------------------------------------------------------------
+  // Forwarding: one word per cycle into the first context (lowest index) whose next
+  // forwarded row is final in its source: row R = h + r is final once pivot R is
+  // published and every later column has taken reflection R. Row r is written at
+  // columns r .. m-1 (m = source cols - 1 - h; source column h + c) and the last column
+  // (the source's last): the source's output entries, R_RR from its alpha registers,
+  // +0 outside its pattern.
+  // ---------------------------------------------------------------------------
+  logic               cp_found, cp_go, cp_aux, cp_diag, cp_last, cp_block;
+  logic [CtxBits-1:0] cp_dst, cp_src;
+  logic [5:0]         cp_arow, cp_acol, cp_brow, cp_bcol, cp_m;
+  logic [31:0]        cp_data;
+  logic               fwd_mut;    // the mutant evaluates a pivot before its row is in
+  logic               fwd_ok;     // the header on the input stream can bind to prev_ctx_q
+
+`ifdef FGA_MUTANTS
+  assign fwd_mut = (mutant == fga_pkg::MUT_TAU_EARLY);
+`else
+  assign fwd_mut = 1'b0;
+`endif
+
+  always_comb begin
+    cp_found = 1'b0;
+    cp_dst   = '0;
+    for (int c = Contexts - 1; c >= 0; c--) begin
+      logic [CtxBits-1:0] sc;
+      logic [5:0]         rr;
+      logic               ready;
+      sc    = src_q[c];
+      rr    = fsh_q[c] + fdone_q[c];
+      ready = working[c] && fdone_q[c] < fwd_of[c] && kev_q[sc] > rr;
+      for (int j = 0; j < MaxCols; j++)
+        if (6'(j) > rr && 6'(j) < cols_of[sc] && applied_q[32'(sc)*MaxCols + j] <= rr) ready = 1'b0;
+      if (ready) begin
+        cp_found = 1'b1;
+        cp_dst   = CtxBits'(c);
+      end
+    end
+    cp_src  = src_q[cp_dst];
+    cp_m    = cols_of[cp_src] - 6'd1 - fsh_q[cp_dst];
+    cp_brow = fdone_q[cp_dst];
+    cp_arow = fsh_q[cp_dst] + fdone_q[cp_dst];
+    cp_last = fpos_q[cp_dst] >= cp_m;
+    cp_diag = fpos_q[cp_dst] == fdone_q[cp_dst];
+    cp_bcol = cp_last ? cols_of[cp_dst] - 6'd1 : fpos_q[cp_dst];
+    cp_acol = cp_last ? cols_of[cp_src] - 6'd1 : fsh_q[cp_dst] + fpos_q[cp_dst];
+    // The destination bank's write port: an Update unit's write or a loaded value first.
+    cp_block = (cp_bcol < 6'(MaxCols)) &&
+               (unit_wr_en[unit_of(32'(cp_dst), 32'(cp_bcol))][32'(cp_bcol) / UPG] ||
+                (ld_val_we && ld_col == cp_bcol && 32'(ld_ctx) % Groups == 32'(cp_dst) % Groups));
+    cp_aux = cp_found && !cp_diag && !cp_block && !ev_aux_req;
+    cp_go  = cp_found && !cp_block && (cp_diag || !ev_aux_req);
+  end
+  assign cp_data = cp_diag ? alpha_q[32'(cp_src)*MaxCols + 32'(cp_arow)] :
+                   pat_q[32'(cp_src)*MaxCols + 32'(cp_acol)][cp_arow] ? aux_data :
+                   fga_pkg::FP_POS_ZERO;
+
+  // The header on the input stream (the loader's check): T rows from prev_ctx_q, which
+  // must be kept and not rejected, with T <= its n_elim < its cols; the block must have
+  // T <= n_elim, T <= rows and the m = cols_p - 1 - h mapped columns plus its last.
+  always_comb begin
+    logic [5:0] t, np, cpv, h, m;
+    t      = {2'd0, in_data_i[23:20]};
+    np     = nelim_of[prev_ctx_q];
+    cpv    = cols_of[prev_ctx_q];
+    h      = np - t;
+    m      = cpv - 6'd1 - h;
+    fwd_ok = prev_valid_q && reject_q[prev_ctx_q] == 4'd0 && t <= np && np < cpv &&
+             t <= in_data_i[17:12] && t <= in_data_i[5:0] && m >= t &&
+             m <= in_data_i[11:6] - 6'd1;
+  end
 
   // ---------------------------------------------------------------------------
   // Context state updates
@@ -665,7 +765,8 @@ module fga_qr_engine #(
       flags_d[c]        = flags_q[c];
       nonfinite_in_d[c] = nonfinite_in_q[c];
       if (ctx_done[c]) cst_d[c] = CtxOut;
-      if (out_free && out_ctx == CtxBits'(c)) cst_d[c] = CtxFree;
+      if (out_free && out_ctx == CtxBits'(c)) cst_d[c] = keep_q[c] ? CtxHeld : CtxFree;
+      if (cst_q[c] == CtxHeld && !keep_q[c]) cst_d[c] = CtxFree;
       if (ld_hdr && ld_ctx == CtxBits'(c)) begin
         cst_d[c]          = CtxLoad;
         kev_d[c]          = 6'd0;
@@ -828,6 +929,60 @@ module fga_qr_engine #(
     end
   end
 
+  // Forwarding registers: binding at a header, release, the copy's progress.
+  logic bind_hdr;
+  assign bind_hdr = ld_hdr && ld_reject == 4'd0 && ld_hdr_word[23:20] != 4'd0;
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      prev_valid_q <= 1'b0;
+      for (int c = 0; c < Contexts; c++) begin
+        keep_q[c]  <= 1'b0;
+        bound_q[c] <= 1'b0;
+      end
+    end else begin
+      for (int c = 0; c < Contexts; c++) begin
+        // A bound context is released once its successor has its rows or stops.
+        if (bound_q[c] && (fdone_q[succ_q[c]] >= fwd_of[succ_q[c]] || !working[succ_q[c]])) begin
+          keep_q[c]  <= 1'b0;
+          bound_q[c] <= 1'b0;
+        end
+      end
+      if (ld_hdr) begin
+        if (prev_valid_q) begin
+          if (bind_hdr) begin
+            bound_q[prev_ctx_q] <= 1'b1;
+            succ_q[prev_ctx_q]  <= ld_ctx;
+          end else begin
+            keep_q[prev_ctx_q] <= 1'b0;
+          end
+        end
+        keep_q[ld_ctx]  <= ld_hdr_word[19] && ld_reject == 4'd0;
+        bound_q[ld_ctx] <= 1'b0;
+        prev_valid_q    <= ld_hdr_word[19] && ld_reject == 4'd0;
+        prev_ctx_q      <= ld_ctx;
+      end
+    end
+  end
+
+  always_ff @(posedge clk_i) begin
+    for (int c = 0; c < Contexts; c++) begin
+      if (cp_go && cp_dst == CtxBits'(c)) begin
+        if (cp_last) begin
+          fdone_q[c] <= fdone_q[c] + 6'd1;
+          fpos_q[c]  <= fdone_q[c] + 6'd1;
+        end else begin
+          fpos_q[c] <= fpos_q[c] + 6'd1;
+        end
+      end
+      if (ld_hdr && ld_ctx == CtxBits'(c)) begin
+        src_q[c]   <= prev_ctx_q;
+        fsh_q[c]   <= nelim_of[prev_ctx_q] - {2'd0, ld_hdr_word[23:20]};
+        fdone_q[c] <= 6'd0;
+        fpos_q[c]  <= 6'd0;
+      end
+    end
+  end
+
   logic [31:0] busy_lane_sum;
   always_comb begin
     busy_lane_sum = '0;
@@ -960,6 +1115,25 @@ module fga_qr_engine #(
   assign ev_row_pending = pend_flat[32'(ev_aux_addr[AddrBits-1:6])*64 + 32'(ev_aux_addr[5:0])];
   assert property (@(posedge clk_i) disable iff (!rst_ni)
                    ev_aux_req |-> (!ev_row_pending || late_mutant));
+  // The Evaluate unit reads a forwarded row only once it is written; the copy reads
+  // only a kept source and writes only a working context; a kept context is not freed.
+  logic [CtxBits-1:0] ev_rd_ctx;
+  logic               ev_row_unfwd;
+  assign ev_rd_ctx    = ev_aux_addr[AddrBits-1:6];
+  assign ev_row_unfwd = ev_aux_addr[5:0] < fwd_of[ev_rd_ctx] && ev_aux_addr[5:0] >= fdone_q[ev_rd_ctx];
+  assert property (@(posedge clk_i) disable iff (!rst_ni)
+                   ev_aux_req |-> (!ev_row_unfwd || fwd_mut));
+  logic cp_src_kept, cp_dst_working;
+  assign cp_src_kept    = keep_q[cp_src];
+  assign cp_dst_working = working[cp_dst];
+  assert property (@(posedge clk_i) disable iff (!rst_ni) cp_go |-> (cp_src_kept && cp_dst_working));
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+    end else begin
+      for (int c = 0; c < Contexts; c++)
+        if (cst_q[c] != CtxFree && cst_d[c] == CtxFree) assert (!keep_q[c]);
+    end
+  end
 `endif
 
 endmodule

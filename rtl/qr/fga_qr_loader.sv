@@ -5,6 +5,9 @@
 // block's last word), writes patterns and values, and reports the block's end with
 // its reject reasons. A long frame is drained up to its TLAST. A header is taken only
 // when a context is free; a value waits while an Update unit writes the same bank.
+// A block whose first T rows are forwarded from the block before (header [23:20])
+// carries those rows in its patterns but not their values; the engine says whether
+// the block before can forward them (fwd_ok_i, for the header on the stream).
 module fga_qr_loader #(
   parameter int unsigned MaxRows = 54,
   parameter int unsigned MaxCols = 31,
@@ -19,6 +22,7 @@ module fga_qr_loader #(
   input  logic               free_valid_i,  // a context is free
   input  logic [CtxBits-1:0] free_ctx_i,
   input  logic               wr_block_i,    // the bank of wr_col_o is busy this cycle
+  input  logic               fwd_ok_i,      // the header's forwarded rows can be taken
   // Header accepted: the context is taken
   output logic               hdr_o,
   output logic [CtxBits-1:0] ctx_o,
@@ -41,12 +45,13 @@ module fga_qr_loader #(
   state_e             state_q, state_d;
   logic [CtxBits-1:0] ctx_q;
   logic [5:0]         rows_q, cols_q, col_q, col_d;
+  logic [63:0]        fwd_mask_q;           // the forwarded rows: no values sent
   logic [31:0]        pat_lo_q;
   logic [63:0]        rem_q, rem_d;
   logic [3:0]         reject_q, reject_d;
   logic               take, final_word, rows_ok;
   logic [5:0]         row;
-  logic [63:0]        pattern, beyond;
+  logic [63:0]        pattern, beyond, vals;
 
   // Header fields
   logic [5:0] h_rows, h_cols, h_nelim;
@@ -56,13 +61,15 @@ module fga_qr_loader #(
   assign h_nelim = in_data_i[17:12];
   assign h_bad   = (h_rows == 6'd0) || (32'(h_rows) > MaxRows) || (h_cols == 6'd0) ||
                    (32'(h_cols) > MaxCols) || (h_nelim > h_rows) || (h_nelim > h_cols) ||
-                   (in_data_i[23:18] != 6'd0);
+                   in_data_i[18] || (in_data_i[23:20] != 4'd0 && !fwd_ok_i);
 
   assign row     = fga_pkg::lowest_set64(rem_q);
   assign pattern = {in_data_i, pat_lo_q};
   // Rows at or beyond the block's row count must not be set.
   assign beyond  = ~((64'd1 << rows_q) - 64'd1);
   assign rows_ok = (pattern & beyond) == 64'd0;
+  // The rows whose values come: the pattern's, less the forwarded rows.
+  assign vals    = pattern & ~fwd_mask_q;
 
   always_comb begin
     unique case (state_q)
@@ -78,7 +85,7 @@ module fga_qr_loader #(
   always_comb begin
     final_word = 1'b0;
     if (col_q == cols_q - 6'd1) begin
-      if (state_q == LPat1) final_word = (pattern == 64'd0);
+      if (state_q == LPat1) final_word = (vals == 64'd0);
       if (state_q == LVal)  final_word = ((rem_q & (rem_q - 64'd1)) == 64'd0);
     end
   end
@@ -114,7 +121,7 @@ module fga_qr_loader #(
           end
         end
         LPat1: begin
-          rem_d = pattern;
+          rem_d = vals;
           if (!rows_ok) begin
             reject_d[0] = 1'b1;
             state_d     = in_last_i ? LHead : LDrain;
@@ -129,7 +136,7 @@ module fga_qr_loader #(
               reject_d[2] = 1'b1;
               end_o       = 1'b1;
               state_d     = LHead;
-            end else if (pattern == 64'd0) begin
+            end else if (vals == 64'd0) begin
               col_d   = col_q + 6'd1;
               state_d = LPat0;
             end else begin
@@ -178,9 +185,10 @@ module fga_qr_loader #(
     col_q <= col_d;
     rem_q <= rem_d;
     if (take && state_q == LHead) begin
-      ctx_q  <= free_ctx_i;
-      rows_q <= h_rows;
-      cols_q <= h_cols;
+      ctx_q      <= free_ctx_i;
+      rows_q     <= h_rows;
+      cols_q     <= h_cols;
+      fwd_mask_q <= (64'd1 << in_data_i[23:20]) - 64'd1;
     end
     if (take && state_q == LPat0) pat_lo_q <= in_data_i;
   end

@@ -2,17 +2,18 @@
 //
 // One problem at a time: the loader takes the stream into the sparse block memory;
 // blocks 0 .. N-1 are assembled into the QR engine one after the other (block j + 1
-// needs tau_{j+1} from block j) and collected into the Bayes-net memory and the tau
-// buffer; then back substitution into the delta memory, and the result stream. Block j
-// starts as soon as keyframe j's records are all in, so loading overlaps elimination. A
-// rejected problem goes to its status word once the block in flight (if any) is done.
+// takes tau_{j+1} from block j inside the engine, row by row as it becomes final, so
+// consecutive blocks overlap) and collected into the Bayes-net memory; then back
+// substitution into the delta memory, and the result stream. Block j starts as soon as
+// keyframe j's records are all in, so loading overlaps elimination. A rejected problem
+// goes to its status word once every block sent is collected.
 // Cycle counters per phase (load and elimination overlap).
 module fga_chain #(
   parameter int unsigned MaxKeyframes   = 64,
   parameter int unsigned MemWords       = 32768,
   parameter logic [31:0] SupportedModes = 32'h1,
-  // The QR engine (docs/qr-engine.md). Serial mode keeps one block in flight, so a
-  // few units and two contexts serve it as well as the engine's defaults.
+  // The QR engine (docs/qr-engine.md). Serial mode keeps two consecutive blocks in it
+  // (the second takes tau from the first by forwarding): two contexts, a few units.
   parameter int unsigned NU             = 2,
   parameter int unsigned Lanes          = 8,
   parameter int unsigned Contexts       = 2
@@ -52,14 +53,14 @@ module fga_chain #(
   localparam int unsigned DlWords     = MaxKeyframes * fga_pkg::CHAIN_N;
   localparam int unsigned DlAddrBits  = $clog2(DlWords);
 
-  typedef enum logic [2:0] {ChIdle, ChLoad, ChAsm, ChRows, ChCollect, ChResid, ChBsub, ChOut}
-    ch_state_e;
+  typedef enum logic [2:0] {ChIdle, ChLoad, ChElim, ChResid, ChBsub, ChOut} ch_state_e;
 
   ch_state_e         state_q, state_d;
-  logic [KfBits-1:0] kf_q, kf_d;
-  logic              asm_done_q, asm_done_d;   // block kf_q fully sent
-  logic              rows_seen_q, rows_seen_d; // block kf_q's row count is known
-  logic              col_done_q, col_done_d;   // block kf_q collected
+  logic [KfNBits-1:0] asm_n_q;               // blocks assembled (started)
+  logic [KfNBits-1:0] rows_n_q;              // blocks whose row count is known
+  logic [KfNBits-1:0] col_n_q;               // blocks collected (started)
+  logic [4:0]         tau_next_q;            // tau rows of block asm_n_q
+  logic               empty_q [MaxKeyframes]; // block j has no rows
   logic [31:0]       cyc_load_q, cyc_elim_q, cyc_bsub_q, cyc_total_q;
 
   // ---------------------------------------------------------------------------
@@ -79,10 +80,10 @@ module fga_chain #(
   logic               mem_re;
   logic [MemBits-1:0] mem_addr;
   logic [31:0]        mem_data;
-  logic               ld_busy, co_busy;
-  // Busy outputs the sequencer does not need: it waits on the done pulses.
+  logic               ld_busy, co_busy, asm_busy;
+  // Outputs the sequencer does not need: it follows the busy outputs and row counts.
   /* verilator lint_off UNUSEDSIGNAL */
-  logic               asm_busy;
+  logic               asm_done;
   logic [31:0]        bs_cycles;        // the chain counts the phase itself
   /* verilator lint_on UNUSEDSIGNAL */
 
@@ -124,15 +125,10 @@ module fga_chain #(
   );
   assign ld_debug = ld_mode[8];
 
-  logic              asm_start, asm_rows_valid, asm_done, asm_last;
+  logic              asm_start, asm_rows_valid, asm_last;
   logic [6:0]        asm_rows;
-  logic              tau_re;
-  logic [7:0]        tau_raddr;
-  logic [31:0]       tau_rdata;
   logic              eng_in_valid, eng_in_ready, eng_in_last;
   logic [31:0]       eng_in_data;
-  logic [4:0]        tau_rows;
-  logic              tau_ready;
 
   fga_chain_assemble #(
     .MaxRecPerKf(MaxRecPerKf),
@@ -143,9 +139,9 @@ module fga_chain #(
     .clk_i       (clk_i),
     .rst_ni      (rst_ni),
     .start_i     (asm_start),
-    .kf_i        (kf_q),
+    .kf_i        (asm_n_q[KfBits-1:0]),
     .last_i      (asm_last),
-    .tau_rows_i  ((kf_q == '0) ? 5'd0 : tau_rows),
+    .tau_rows_i  (tau_next_q),
     .busy_o      (asm_busy),
     .rows_valid_o(asm_rows_valid),
     .rows_o      (asm_rows),
@@ -160,15 +156,12 @@ module fga_chain #(
     .mem_re_o    (mem_re),
     .mem_addr_o  (mem_addr),
     .mem_data_i  (mem_data),
-    .tau_re_o    (tau_re),
-    .tau_addr_o  (tau_raddr),
-    .tau_data_i  (tau_rdata),
     .out_valid_o (eng_in_valid),
     .out_ready_i (eng_in_ready),
     .out_data_o  (eng_in_data),
     .out_last_o  (eng_in_last)
   );
-  assign asm_last = ({{(32 - KfBits){1'b0}}, kf_q} + 32'd1 == ld_keyframes);
+  assign asm_last = (32'(asm_n_q) + 32'd1 == ld_keyframes);
 
   logic        eng_out_valid, eng_out_ready, eng_out_last;
   logic [31:0] eng_out_data;
@@ -210,9 +203,6 @@ module fga_chain #(
   logic                  bn_we;
   logic [BnAddrBits-1:0] bn_waddr;
   logic [31:0]           bn_wdata;
-  logic                  tau_we;
-  logic [7:0]            tau_waddr;
-  logic [31:0]           tau_wdata;
   logic [31:0]           res_total;
   logic                  res_busy;
   logic [4:0]            co_flags;
@@ -227,12 +217,10 @@ module fga_chain #(
     .rst_ni         (rst_ni),
     .clear_i        (co_clear),
     .start_i        (co_start),
-    .kf_i           (kf_q),
-    .empty_i        (asm_rows == 7'd0),
+    .kf_i           (col_n_q[KfBits-1:0]),
+    .empty_i        (empty_q[col_n_q[KfBits-1:0]]),
     .busy_o         (co_busy),
     .done_o         (co_done),
-    .tau_rows_o     (tau_rows),
-    .tau_ready_o    (tau_ready),
     .in_valid_i     (eng_out_valid),
     .in_ready_o     (eng_out_ready),
     .in_data_i      (eng_out_data),
@@ -240,9 +228,6 @@ module fga_chain #(
     .bn_we_o        (bn_we),
     .bn_addr_o      (bn_waddr),
     .bn_data_o      (bn_wdata),
-    .tau_we_o       (tau_we),
-    .tau_addr_o     (tau_waddr),
-    .tau_data_o     (tau_wdata),
     .total_o        (res_total),
     .total_busy_o   (res_busy),
     .flags_o        (co_flags),
@@ -328,11 +313,10 @@ module fga_chain #(
 
   // ---------------------------------------------------------------------------
   // Memories: Bayes net (collector writes, back substitution or output reads), delta
-  // (back substitution writes, output reads), tau (collector writes, assembly reads).
+  // (back substitution writes, output reads).
   // ---------------------------------------------------------------------------
   logic [31:0] bn_mem [BnWords];
   logic [31:0] dl_mem [DlWords];
-  logic [31:0] tau_mem [256];
   logic        bn_re;
   logic [BnAddrBits-1:0] bn_raddr;
 
@@ -347,76 +331,48 @@ module fga_chain #(
     if (dl_we) dl_mem[dl_waddr] <= dl_wdata;
     if (ou_dl_re) dl_rdata <= dl_mem[ou_dl_addr];
   end
-  always_ff @(posedge clk_i) begin
-    if (tau_we) tau_mem[tau_waddr] <= tau_wdata;
-    if (tau_re) tau_rdata <= tau_mem[tau_raddr];
-  end
 
   // ---------------------------------------------------------------------------
   // Sequencer
   // ---------------------------------------------------------------------------
+  // Block j is assembled once keyframe j's records are all in and block j - 1 is sent
+  // (the engine forwards tau_j into it; its header says how many rows: min(rows of
+  // block j - 1, 30) - 15); the collector takes the blocks in order as their row counts
+  // become known. A rejected problem goes to its status word once every block sent is
+  // collected.
+  logic stop;
+  assign stop = ld_finished_q && ld_error != 8'd0;
+
   always_comb begin
-    state_d    = state_q;
-    kf_d       = kf_q;
-    asm_done_d = asm_done_q || asm_done;
-    col_done_d = col_done_q || co_done;
+    state_d       = state_q;
     ld_finished_d = ld_finished_q || ld_done;
-    rows_seen_d   = rows_seen_q || asm_rows_valid;
-    ld_start   = 1'b0;
-    asm_start  = 1'b0;
-    co_clear   = 1'b0;
-    co_start   = 1'b0;
-    bs_start   = 1'b0;
-    ou_start   = 1'b0;
+    ld_start      = 1'b0;
+    asm_start     = 1'b0;
+    co_clear      = 1'b0;
+    co_start      = 1'b0;
+    bs_start      = 1'b0;
+    ou_start      = 1'b0;
     unique case (state_q)
       ChIdle: begin
         if (start_i) begin
           ld_start      = 1'b1;
           co_clear      = 1'b1;
           ld_finished_d = 1'b0;
-          kf_d          = '0;
           state_d       = ChLoad;
         end
       end
       ChLoad: begin
         // The first keyframe's records are in, or the problem ended (perhaps rejected).
-        if (ld_finished_d || ld_kf_done != 32'd0) state_d = ChAsm;
+        if (ld_finished_d || ld_kf_done != 32'd0) state_d = ChElim;
       end
-      ChAsm: begin
-        // Between blocks: a rejected problem stops here (once the collector is done with
-        // the block before); block kf_q goes once its keyframe's records are all in and
-        // tau_{kf_q} is in the tau buffer (the conditional of block kf_q - 1 may still
-        // be streaming into the Bayes-net memory).
-        if (ld_finished_q && ld_error != 8'd0) begin
-          if (!co_busy) begin
-            ou_start = 1'b1;
-            state_d  = ChOut;
-          end
-        end else if (ld_kf_done > {{(32 - KfBits){1'b0}}, kf_q} && (kf_q == '0 || tau_ready)) begin
-          asm_start   = 1'b1;
-          asm_done_d  = 1'b0;
-          rows_seen_d = 1'b0;
-          state_d     = ChRows;
-        end
-      end
-      ChRows: begin
-        // The collector takes block kf_q once it is done with the block before.
-        if ((asm_rows_valid || rows_seen_q) && !co_busy) begin
-          co_start   = 1'b1;
-          col_done_d = 1'b0;
-          state_d    = ChCollect;
-        end
-      end
-      ChCollect: begin
-        // The next block may start once this one's tau is in; the last one ends the
-        // elimination when it is collected whole.
-        if (asm_done_d && (asm_last ? col_done_d : tau_ready)) begin
-          if (asm_last) begin
-            state_d = ChResid;
-          end else begin
-            kf_d    = kf_q + KfBits'(1);
-            state_d = ChAsm;
-          end
+      ChElim: begin
+        if (!stop && !asm_busy && 32'(asm_n_q) < ld_keyframes && ld_kf_done > 32'(asm_n_q))
+          asm_start = 1'b1;
+        if (!co_busy && col_n_q < rows_n_q) co_start = 1'b1;
+        if (co_done && 32'(col_n_q) == ld_keyframes && !stop) state_d = ChResid;
+        if (stop && !asm_busy && !co_busy && col_n_q == rows_n_q && asm_n_q == rows_n_q) begin
+          ou_start = 1'b1;
+          state_d  = ChOut;
         end
       end
       ChResid: begin
@@ -440,37 +396,47 @@ module fga_chain #(
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
-      state_q     <= ChIdle;
-      kf_q        <= '0;
-      asm_done_q  <= 1'b0;
-      col_done_q  <= 1'b0;
+      state_q       <= ChIdle;
+      asm_n_q       <= '0;
+      rows_n_q      <= '0;
+      col_n_q       <= '0;
+      tau_next_q    <= 5'd0;
       ld_finished_q <= 1'b0;
-      rows_seen_q <= 1'b0;
-      cyc_load_q  <= 32'd0;
-      cyc_elim_q  <= 32'd0;
-      cyc_bsub_q  <= 32'd0;
-      cyc_total_q <= 32'd0;
+      cyc_load_q    <= 32'd0;
+      cyc_elim_q    <= 32'd0;
+      cyc_bsub_q    <= 32'd0;
+      cyc_total_q   <= 32'd0;
     end else begin
-      state_q    <= state_d;
-      kf_q       <= kf_d;
-      asm_done_q <= asm_done_d;
-      col_done_q <= col_done_d;
+      state_q       <= state_d;
       ld_finished_q <= ld_finished_d;
-      rows_seen_q   <= rows_seen_d;
+      if (asm_start) asm_n_q <= asm_n_q + KfNBits'(1);
+      if (co_start) col_n_q <= col_n_q + KfNBits'(1);
+      if (asm_rows_valid) begin
+        rows_n_q   <= rows_n_q + KfNBits'(1);
+        // tau of the next block: rows 15 .. n_elim - 1 of this one.
+        tau_next_q <= (asm_rows > 7'd30) ? 5'd15 : (asm_rows > 7'd15) ? 5'(asm_rows - 7'd15) : 5'd0;
+      end
       if (state_q == ChIdle && start_i) begin
+        asm_n_q     <= '0;
+        rows_n_q    <= '0;
+        col_n_q     <= '0;
+        tau_next_q  <= 5'd0;
         cyc_load_q  <= 32'd0;
         cyc_elim_q  <= 32'd0;
         cyc_bsub_q  <= 32'd0;
         cyc_total_q <= 32'd0;
       end else begin
         if (state_q != ChIdle && (ld_busy || state_q == ChLoad)) cyc_load_q <= cyc_load_q + 32'd1;
-        if ((state_q == ChAsm && !(ld_finished_q && ld_error != 8'd0)) || state_q == ChRows ||
-            state_q == ChCollect || state_q == ChResid)
-          cyc_elim_q <= cyc_elim_q + 32'd1;
+        if ((state_q == ChElim && !stop) || state_q == ChResid) cyc_elim_q <= cyc_elim_q + 32'd1;
         if (state_q == ChBsub) cyc_bsub_q <= cyc_bsub_q + 32'd1;
         if (state_q != ChIdle) cyc_total_q <= cyc_total_q + 32'd1;
       end
     end
+  end
+
+  // Which blocks have no rows (no engine frame): known at their row counts.
+  always_ff @(posedge clk_i) begin
+    if (asm_rows_valid) empty_q[rows_n_q[KfBits-1:0]] <= (asm_rows == 7'd0);
   end
 
   assign busy_o      = (state_q != ChIdle);
@@ -485,11 +451,10 @@ module fga_chain #(
   assign cyc_total_o = cyc_total_q;
 
 `ifndef YOSYS
-  // The engine never rejects an assembled block, and tau is never read while written.
+  // The engine never rejects an assembled block; the Bayes-net memory has one reader.
   always_ff @(posedge clk_i) begin
     if (rst_ni) begin
       assert (!co_engine_error);
-      assert (!(tau_we && tau_re));
       assert (!(bs_busy && ou_busy && ou_bn_re));
     end
   end

@@ -1,9 +1,8 @@
 // fga_chain_collect: the QR engine's result of block j into the chain's memories
 // (docs/architecture.md "Chain solver", result format in docs/qr-engine.md).
 //
-//   rows 15..       tau_{j+1}, first (the engine sends the last rows first): the tau
-//                   buffer, row r holding columns r..14 and the rhs; tau_ready_o then
-//                   lets the next block start while the conditional streams in
+//   rows 15..       tau_{j+1}, first (the engine sends the last rows first): dropped,
+//                   the engine forwards them into block j + 1 itself
 //   rows 0..14      R_j, T_j, d_j: the Bayes-net memory at j * BN_STRIDE, row i at
 //                   i*cols - i(i-1)/2 (the layout fga_bsub reads)
 //   remainder       dropped (its last column's sum of squares comes next)
@@ -25,8 +24,6 @@ module fga_chain_collect #(
   input  logic                  empty_i,         // the block has no rows: no engine frame
   output logic                  busy_o,
   output logic                  done_o,          // one-cycle pulse: block collected
-  output logic [4:0]            tau_rows_o,      // rows of tau_{j+1} (valid with tau_ready_o)
-  output logic                  tau_ready_o,     // tau_{j+1} of the block being collected is in
   // Engine result stream.
   input  logic                  in_valid_i,
   output logic                  in_ready_o,
@@ -36,9 +33,6 @@ module fga_chain_collect #(
   output logic                  bn_we_o,
   output logic [BnAddrBits-1:0] bn_addr_o,
   output logic [31:0]           bn_data_o,
-  output logic                  tau_we_o,
-  output logic [7:0]            tau_addr_o,
-  output logic [31:0]           tau_data_o,
   // The solve so far.
   output logic [31:0]           total_o,         // running sum of the residual sums of squares
   output logic                  total_busy_o,    // an add to total is in flight
@@ -62,11 +56,8 @@ module fga_chain_collect #(
   logic [5:0]            col_q, col_d;          // upper part: column c of row i
   logic [11:0]           rem_q, rem_d;          // remainder words left
   logic [8:0]            bn_off_q, bn_off_d;    // zero fill: next word of the conditional
-  logic                  tau_ready_q, tau_ready_d;
   logic [8:0]            row_start;             // row_q's first word in the conditional
   logic [8:0]            nelim_start;           // where the rows the block lacks start
-  logic [7:0]            tau_off;
-  logic [4:0]            tau_rows_q, tau_rows_d;
   logic                  rejected_q, rejected_d;
   logic [31:0]           total_q, total_d;
   logic [4:0]            flags_q, flags_d;
@@ -86,13 +77,6 @@ module fga_chain_collect #(
   logic [8:0]            bn_size;               // words of this keyframe's conditional
   logic                  deficient;             // this block leaves the solve rank deficient
 
-`ifdef FGA_MUTANTS
-  int unsigned mutant;
-  initial begin
-    if (!$value$plusargs("fga_mutant=%d", mutant)) mutant = 0;
-  end
-`endif
-
   assign in_ready_o = (state_q != CoIdle) && (state_q != CoFill);
   assign take       = in_valid_i && in_ready_o;
   assign bn_size    = (cols_q == 6'd31) ? 9'(fga_pkg::BN_STRIDE) : 9'd135;
@@ -107,8 +91,6 @@ module fga_chain_collect #(
     col_d          = col_q;
     rem_d          = rem_q;
     bn_off_d       = bn_off_q;
-    tau_ready_d    = tau_ready_q;
-    tau_rows_d     = tau_rows_q;
     rejected_d     = rejected_q;
     flags_d        = flags_q;
     rank_def_d     = rank_def_q;
@@ -118,9 +100,7 @@ module fga_chain_collect #(
     engine_error_d = engine_error_q;
     done_d         = 1'b0;
     bn_we_o        = 1'b0;
-    tau_we_o       = 1'b0;
     bn_data_o      = in_data_i;
-    tau_data_o     = in_data_i;
     add_valid      = 1'b0;
     deficient      = 1'b0;
     unique case (state_q)
@@ -128,8 +108,6 @@ module fga_chain_collect #(
         if (start_i) begin
           kf_d       = kf_i;
           bn_off_d    = 9'd0;
-          tau_rows_d  = 5'd0;
-          tau_ready_d = empty_i;
           row_d      = 6'd0;
           col_d      = 6'd0;
           rejected_d = 1'b0;
@@ -151,8 +129,6 @@ module fga_chain_collect #(
           rejected_d = in_data_i[18];
           rem_d      = 12'(({6'd0, in_data_i[11:6]} - {6'd0, in_data_i[17:12]}) *
                            ({6'd0, in_data_i[5:0]} - {6'd0, in_data_i[17:12]}));
-          tau_rows_d = (in_data_i[17:12] > 6'd15) ? 5'(in_data_i[17:12] - 6'd15) : 5'd0;
-          tau_ready_d = (in_data_i[17:12] <= 6'd15) || in_data_i[18];
           row_d      = in_data_i[17:12] - 6'd1;
           if (in_data_i[5:0] < 6'd15) deficient = 1'b1;
           if (in_data_i[18]) begin
@@ -168,11 +144,9 @@ module fga_chain_collect #(
       CoUpper: begin
         if (take) begin
           if (row_q < 6'd15) bn_we_o = 1'b1;
-          else tau_we_o = 1'b1;
           if (col_q + 6'd1 == cols_q - row_q) begin
             col_d = 6'd0;
             row_d = row_q - 6'd1;
-            if (row_q == 6'd15) tau_ready_d = 1'b1;
             if (row_q == 6'd0) state_d = (rem_q != 12'd0) ? CoRemainder : CoResidual;
           end else begin
             col_d = col_q + 6'd1;
@@ -259,8 +233,6 @@ module fga_chain_collect #(
       col_q          <= 6'd0;
       rem_q          <= 12'd0;
       bn_off_q       <= 9'd0;
-      tau_ready_q    <= 1'b0;
-      tau_rows_q     <= 5'd0;
       rejected_q     <= 1'b0;
       total_q        <= 32'd0;
       flags_q        <= 5'd0;
@@ -281,8 +253,6 @@ module fga_chain_collect #(
       col_q          <= col_d;
       rem_q          <= rem_d;
       bn_off_q       <= bn_off_d;
-      tau_ready_q    <= tau_ready_d;
-      tau_rows_q     <= tau_rows_d;
       rejected_q     <= rejected_d;
       total_q        <= total_d;
       done_q         <= done_d;
@@ -305,7 +275,7 @@ module fga_chain_collect #(
     end
   end
 
-  // Row i of the conditional starts at i*cols - i(i-1)/2; tau row r at trap_row(r).
+  // Row i of the conditional starts at i*cols - i(i-1)/2.
   function automatic logic [8:0] cond_row(input logic [5:0] i, input logic [5:0] cols);
     logic [8:0] ii;
     ii       = {3'd0, i};
@@ -314,22 +284,13 @@ module fga_chain_collect #(
 
   assign row_start   = cond_row(row_q, cols_q);
   assign nelim_start = (nelim_q < 6'd15) ? cond_row(nelim_q, cols_q) : bn_size;
-  assign tau_off     = 8'(fga_pkg::trap_row(4'(row_q - 6'd15)) + {3'd0, col_q});
 
   logic [8:0] bn_off;
   assign bn_off = (state_q == CoFill) ? bn_off_q : 9'(row_start + {3'd0, col_q});
-  always_comb begin
-    bn_addr_o  = BnAddrBits'(kf_q * fga_pkg::BN_STRIDE) + BnAddrBits'(bn_off);
-    tau_addr_o = tau_off;
-`ifdef FGA_MUTANTS
-    if (mutant == fga_pkg::MUT_TAU_ROW && tau_off != 8'd0) tau_addr_o = tau_off - 8'd1;
-`endif
-  end
+  assign bn_addr_o = BnAddrBits'(kf_q * fga_pkg::BN_STRIDE) + BnAddrBits'(bn_off);
 
   assign busy_o          = (state_q != CoIdle);
   assign done_o          = done_q;
-  assign tau_rows_o      = tau_rows_q;
-  assign tau_ready_o     = tau_ready_q;
   assign total_o         = total_q;
   assign total_busy_o    = (add_inflight_q != 3'd0) || add_valid;
   assign flags_o         = flags_q;

@@ -35,22 +35,23 @@ void normalizeQrBlock(QrBlock& b) {
   }
 }
 
-std::uint32_t qrHeader(int rows, int cols, int nElim, std::uint8_t tag) {
+std::uint32_t qrHeader(int rows, int cols, int nElim, std::uint8_t tag, int fwdRows, bool hold) {
   return (std::uint32_t(rows) & 0x3Fu) | ((std::uint32_t(cols) & 0x3Fu) << 6) |
-         ((std::uint32_t(nElim) & 0x3Fu) << 12) | (std::uint32_t(tag) << 24);
+         ((std::uint32_t(nElim) & 0x3Fu) << 12) | (hold ? 1u << 19 : 0u) |
+         ((std::uint32_t(fwdRows) & 0xFu) << 20) | (std::uint32_t(tag) << 24);
 }
 
 std::vector<QrWord> encodeQrBlock(const QrBlock& b, std::uint8_t tag) {
   std::vector<QrWord> w;
   w.reserve(qrInputWords(b));
-  w.push_back({qrHeader(b.rows, b.cols, b.n_elim, tag), false});
+  w.push_back({qrHeader(b.rows, b.cols, b.n_elim, tag, b.fwd_rows, b.hold), false});
   for (int c = 0; c < b.cols; ++c) {
     std::uint64_t bitsRow = 0;
     for (int r = 0; r < b.rows; ++r)
       if (b.pattern[std::size_t(c) * b.rows + r]) bitsRow |= std::uint64_t(1) << r;
     w.push_back({std::uint32_t(bitsRow), false});
     w.push_back({std::uint32_t(bitsRow >> 32), false});
-    for (int r = 0; r < b.rows; ++r)
+    for (int r = b.fwd_rows; r < b.rows; ++r)
       if (b.pattern[std::size_t(c) * b.rows + r])
         w.push_back({floatBits(b.values[std::size_t(c) * b.rows + r]), false});
   }
@@ -60,7 +61,8 @@ std::vector<QrWord> encodeQrBlock(const QrBlock& b, std::uint8_t tag) {
 
 std::size_t qrInputWords(const QrBlock& b) {
   std::size_t nz = 0;
-  for (std::uint8_t p : b.pattern) nz += p ? 1 : 0;
+  for (int c = 0; c < b.cols; ++c)
+    for (int r = b.fwd_rows; r < b.rows; ++r) nz += b.pattern[std::size_t(c) * b.rows + r] ? 1 : 0;
   return 1 + 2 * std::size_t(b.cols) + nz;
 }
 
@@ -91,7 +93,7 @@ QrPrediction predictQrBlock(const QrBlock& b, std::uint8_t tag) {
     throw std::invalid_argument("QrBlock " + b.name + ": not normalized (value outside its pattern)");
   auto at = [&p, &b](int r, int c) { return floatBits(p.output[std::size_t(c) * b.rows + r]); };
   p.words.reserve(qrOutputWords(b.rows, b.cols, b.n_elim));
-  p.words.push_back(qrHeader(b.rows, b.cols, b.n_elim, tag));
+  p.words.push_back(qrHeader(b.rows, b.cols, b.n_elim, tag, b.fwd_rows, b.hold));
   for (int i = b.n_elim - 1; i >= 0; --i)  // the upper rows, last first
     for (int c = i; c < b.cols; ++c) p.words.push_back(at(i, c));
   for (int c = b.n_elim; c < b.cols; ++c)
@@ -119,14 +121,15 @@ QrFaultyFrame makeFaultyFrame(const QrBlock& b, QrFault fault, std::uint8_t tag,
   QrBlockStatus st;  // nothing computed: no flags, no deficient column
   switch (fault) {
     case QrFault::kBadHeader:
-      // rows 0, rows > MaxRows, cols 0, cols > MaxCols, n_elim > min(rows, cols), reserved bit.
+      // rows 0, rows > MaxRows, cols 0, cols > MaxCols, n_elim > min(rows, cols), reserved
+      // bit 18, or forwarded rows (bits 20-23) with no block held before to take them from.
       switch (variant % 6) {
         case 0: header &= ~0x3Fu; break;
         case 1: header = (header & ~0x3Fu) | std::uint32_t(kQrMaxRows + 1 + variant % 9); break;
         case 2: header &= ~(0x3Fu << 6); break;
         case 3: header = (header & ~(0x3Fu << 6)) | (std::uint32_t(kQrMaxCols + 1) << 6); break;
         case 4: header = (header & ~(0x3Fu << 12)) | (std::uint32_t(std::min(b.rows, b.cols) + 1) << 12); break;
-        default: header |= 1u << (19 + variant % 5); break;
+        default: header |= 1u << (variant % 5 == 0 ? 18 : 19 + variant % 5); break;
       }
       f.words[0].data = header;
       st.status = kFp32BadShape;

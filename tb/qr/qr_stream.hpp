@@ -34,6 +34,11 @@ struct QrBlock {
   std::vector<float> values;
   std::vector<std::uint8_t> pattern;
   std::string name;  // for messages: where the block came from
+  // Forwarding (header [23:20] and [19]): the first fwd_rows rows come from the block
+  // sent before (their values are not sent; the pattern still declares them), and
+  // hold keeps this block's rows for the next one.
+  int fwd_rows = 0;
+  bool hold = false;
 };
 
 // Fills an empty pattern with ones and sets every entry outside the pattern to +0
@@ -45,10 +50,10 @@ struct QrWord {
   bool last = false;
 };
 
-std::uint32_t qrHeader(int rows, int cols, int nElim, std::uint8_t tag);
+std::uint32_t qrHeader(int rows, int cols, int nElim, std::uint8_t tag, int fwdRows = 0, bool hold = false);
 // Input stream: header, per column two pattern words and the set values, TLAST on the last.
 std::vector<QrWord> encodeQrBlock(const QrBlock& block, std::uint8_t tag);
-// 1 + 2*cols + non-zeros.
+// 1 + 2*cols + non-zeros (less those of the forwarded rows).
 std::size_t qrInputWords(const QrBlock& block);
 // 1 + sum_{i<nElim}(cols - i) + (cols - nElim)(rows - nElim) + 3 (cycles word included).
 std::size_t qrOutputWords(int rows, int cols, int nElim);

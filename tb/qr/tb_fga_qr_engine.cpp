@@ -382,6 +382,111 @@ TEST(FGA_QR_SUITE, FramingErrors) {
   finish(f);
 }
 
+// A chain solver's blocks with forwarding: block j + 1's first rows (tau_{j+1}, rows
+// 15 .. n_elim - 1 of block j) are not sent but taken by the engine from block j, which
+// holds them (docs/qr-engine.md, "Forwarding"). The trace puts tau's full trapezoid
+// first (rows 0 .. T-1: columns r .. 14 and the last); the expected words are those of
+// the whole block, so every forwarded word is checked through the results.
+std::vector<QrBlock> forwardedChain(std::vector<QrBlock> blocks) {
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    QrBlock& b = blocks[i];
+    b.hold = i + 1 < blocks.size();
+    b.fwd_rows = i == 0 ? 0 : std::max(0, blocks[i - 1].n_elim - 15);
+    for (int r = 0; r < b.fwd_rows; ++r)
+      for (int c = 0; c < b.cols; ++c) {
+        const bool tau = (c >= r && c < 15) || c == b.cols - 1;
+        EXPECT_EQ(b.pattern[std::size_t(c) * b.rows + r] != 0, tau)
+            << b.name << ": tau row " << r << " column " << c << " not the trapezoid";
+      }
+  }
+  return blocks;
+}
+
+TEST(FGA_QR_SUITE, ChainForwarding) {
+  QrVerifyFragment f = fragment();
+  std::vector<QrBlock> chain = lioTraceBlocks("walking", int(scaled(12)) + 2, 0.0, tbOptions().seed + 13, nullptr);
+  ASSERT_GE(chain.size(), 3u);
+  const std::vector<QrBlock> damped = randomWindowBlocks(int(scaled(4)) + 2, 1e-2, tbOptions().seed + 13);
+  std::vector<QrBlock> blocks = forwardedChain(chain);
+  const std::vector<QrBlock> second = forwardedChain(damped);
+  blocks.insert(blocks.end(), second.begin(), second.end());
+  const std::vector<QrItem> items = qrItemsFromBlocks(blocks);
+  struct Mode { double idle, bp, gap; int inFlight; };
+  for (const Mode& m : {Mode{0.0, 0.0, 0.0, 0}, Mode{0.0, 0.0, 0.0, 2}, Mode{0.0, 0.0, 0.0, 3},
+                        Mode{0.3, 0.5, 0.002, 0}, Mode{0.5, 0.2, 0.01, 1}}) {
+#ifdef FGA_QR_NETLIST
+    if (m.inFlight == 2 || m.inFlight == 3) continue;  // the figures are the RTL's (Contexts 2 here)
+#endif
+    QrRunConfig cfg = baseConfig(13);
+    cfg.idle_prob = m.idle;
+    cfg.backpressure_prob = m.bp;
+    cfg.start_gap_prob = m.gap;
+    cfg.max_in_flight = m.inFlight;
+    const QrRunStats s = runAndCheck(items, cfg, &f);
+    // A benchmark figure (printed, not asserted): the chain's cycles per block with all
+    // contexts usable, or with 2 or 3 blocks outstanding (a smaller Contexts).
+    if (m.idle == 0.0)
+      std::printf("  %zu chained blocks, %s in flight: %llu cycles, %.0f per block\n", items.size(),
+                  m.inFlight == 0 ? "all contexts" : std::to_string(m.inFlight).c_str(),
+                  static_cast<unsigned long long>(s.cycles), double(s.cycles) / double(items.size()));
+  }
+  finish(f);
+}
+
+TEST(FGA_QR_SUITE, ForwardingErrors) {
+  // A held block whose successor does not forward is released (else every such pair
+  // would keep a context: the engine would run out and the watchdog fire); forwarded
+  // rows asked of a block that was rejected, or of none held, give a bad header.
+  QrVerifyFragment f = fragment();
+  std::mt19937_64 rng(tbOptions().seed + 14);
+  std::vector<QrItem> items;
+  auto add = [&](QrBlock b, bool hold) {
+    b.hold = hold;
+    QrItem it;
+    const std::uint8_t tag = qrTagOf(items.size());
+    it.input = encodeQrBlock(b, tag);
+    it.expected = predictQrBlock(b, tag);
+    it.name = "block " + std::to_string(items.size()) + " [" + b.name + (hold ? " held" : "") + "]";
+    items.push_back(std::move(it));
+  };
+  auto badForward = [&](int fwdRows) {
+    QrBlock b = randomDenseBlock(rng, 20, 16, 15);
+    b.fwd_rows = fwdRows;
+    QrItem it;
+    const std::uint8_t tag = qrTagOf(items.size());
+    it.input = encodeQrBlock(b, tag);
+    QrBlockStatus st;
+    st.status = kFp32BadShape;
+    it.expected.rejected = true;
+    it.expected.words = {qrHeader(b.rows, b.cols, b.n_elim, tag, fwdRows, false) | kQrRejected, qrStatusWord(st)};
+    it.name = "block " + std::to_string(items.size()) + " [" + std::to_string(fwdRows) + " rows asked, none held]";
+    items.push_back(std::move(it));
+  };
+  for (int i = 0; i < 2 * kContexts + 1; ++i) {
+    add(randomDenseBlock(rng, 39, 31, 30), true);
+    add(randomDenseBlock(rng, 12, 9, 8), false);
+  }
+  badForward(3);  // the block before did not hold
+  // A held block rejected (short frame), then a block asking for its rows.
+  {
+    QrBlock b = randomDenseBlock(rng, 30, 31, 30);
+    b.hold = true;
+    QrItem it;
+    const std::uint8_t tag = qrTagOf(items.size());
+    QrFaultyFrame ff = makeFaultyFrame(b, QrFault::kShortFrame, tag, 40);
+    it.input = ff.words;
+    it.expected = ff.prediction;
+    it.name = "block " + std::to_string(items.size()) + " [held, short frame]";
+    items.push_back(std::move(it));
+  }
+  badForward(5);
+  add(randomDenseBlock(rng, 16, 16, 15), false);
+  QrRunConfig cfg = baseConfig(14);
+  cfg.stop_on_mismatch = false;
+  runAndCheck(items, cfg, &f);
+  finish(f);
+}
+
 TEST(FGA_QR_SUITE, ResetMidBlockThenCorrectBlock) {
   QrVerifyFragment f = fragment();
   std::mt19937_64 rng(tbOptions().seed + 10);
@@ -428,10 +533,11 @@ TEST(FGA_QR_SUITE, MutantsAreCaught) {
   QrVerifyFragment f = fragment();
   std::mt19937_64 rng(tbOptions().seed + 11);
   std::vector<QrBlock> blocks = denseMix(rng, 1);
-  const std::vector<QrBlock> lio = randomWindowBlocks(4, 0.0, tbOptions().seed + 11);
+  // The LIO blocks as a chain with forwarding (mutant 33 breaks forwarding only).
+  const std::vector<QrBlock> lio = forwardedChain(randomWindowBlocks(4, 0.0, tbOptions().seed + 11));
   blocks.insert(blocks.end(), lio.begin(), lio.end());
   const std::vector<QrItem> items = qrItemsFromBlocks(blocks);
-  for (unsigned mutant : {0u, 20u, 21u, 22u, 23u}) {
+  for (unsigned mutant : {0u, 20u, 21u, 22u, 23u, 33u}) {
     QrRunConfig cfg = baseConfig(11);
     cfg.mutant = mutant;
     cfg.max_in_flight = 0;
