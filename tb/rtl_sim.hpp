@@ -12,6 +12,8 @@
 #include <verilated.h>
 #include <verilated_fst_c.h>
 
+#include "tb_options.hpp"
+
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -29,6 +31,7 @@ class RtlSim {
     // randReset(2) does what +verilator+rand+reset+2 would; the plusarg itself fails
     // Verilator 5.006's parser when a second model is built in the same process.
     args_ = {"fga_bench", "+fga_mutant=" + std::to_string(mutant)};
+    if (tbOptions().phase_log) args_.push_back("+fga_phase_log");
     std::vector<const char*> argv;
     for (const auto& a : args_) argv.push_back(a.c_str());
     ctx_->commandArgs(static_cast<int>(argv.size()), argv.data());

@@ -20,6 +20,7 @@ void parseTbOptions(int& argc, char** argv) {
   if (const char* s = std::getenv("FGA_SEED")) o.seed = std::strtoull(s, nullptr, 0);
   if (const char* s = std::getenv("FGA_TRACE_DIR")) o.trace_dir = s;
   if (const char* s = std::getenv("FGA_SCALE")) o.scale = std::atof(s);
+  if (const char* s = std::getenv("FGA_PHASE_LOG")) o.phase_log = *s && *s != '0';
   o.results_dir = FGA_RESULTS_DIR;
   if (const char* s = std::getenv("FGA_RESULTS_DIR")) o.results_dir = s;
   int out = 1;
@@ -31,10 +32,14 @@ void parseTbOptions(int& argc, char** argv) {
       o.trace_dir = argv[++i];
     } else if (!std::strcmp(argv[i], "--scale") && has_value) {
       o.scale = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--phase-log")) {
+      o.phase_log = true;
     } else if (!std::strcmp(argv[i], "--help")) {
       std::printf(
           "bench options: --seed N (default 1), --trace-dir DIR (FST per test), --scale K\n"
-          "  (vector counts x K); env FGA_SEED, FGA_TRACE_DIR, FGA_SCALE, FGA_RESULTS_DIR.\n"
+          "  (vector counts x K), --phase-log (QR engine phase changes on stdout, for\n"
+          "  scripts/column_timeline.py); env FGA_SEED, FGA_TRACE_DIR, FGA_SCALE,\n"
+          "  FGA_PHASE_LOG=1, FGA_RESULTS_DIR.\n"
           "GoogleTest options follow.\n");
       argv[out++] = argv[i];
     } else {

@@ -1,6 +1,8 @@
 #pragma once
-// Options every bench takes: --seed N, --trace-dir DIR (one FST per test), --scale K.
-// Environment variables FGA_SEED, FGA_TRACE_DIR and FGA_SCALE do the same for ctest runs.
+// Options every bench takes: --seed N, --trace-dir DIR (one FST per test), --scale K,
+// --phase-log (the QR engine's units print their phase changes: +fga_phase_log).
+// Environment variables FGA_SEED, FGA_TRACE_DIR, FGA_SCALE and FGA_PHASE_LOG=1 do the same
+// for ctest runs.
 
 #include <cstdint>
 #include <string>
@@ -12,6 +14,7 @@ struct TbOptions {
   std::string trace_dir;  // empty: waveforms off
   double scale = 1.0;     // vector counts multiply by this (make test-long: 100)
   std::string results_dir;
+  bool phase_log = false;  // +fga_phase_log to every model (scripts/column_timeline.py)
 };
 
 TbOptions& tbOptions();

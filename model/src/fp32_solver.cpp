@@ -338,12 +338,15 @@ float residualSumsqCore(const float* block, const std::uint8_t* nz, int rows, in
 
 // Back substitution of one conditional (row-major R, T), order of
 // docs/arithmetic-order.md; returns status bits.
+// Every term is a multiply, then a subtraction from acc, in the order the deltas appear:
+// delta_{j+1} from c = 14 down to 0 (T part), then delta_j from c = 14 down to k + 1.
 __attribute__((noinline)) std::uint32_t backSubstituteCore(const Fp32Conditional& c, const float* other,
-                                                            float* delta, int width) {
+                                                            float* delta) {
   std::uint32_t status = 0;
   for (int k = kN - 1; k >= 0; --k) {
     float acc = c.d[k];
-    if (other) acc = sub(acc, dotW(&c.T[k * kN], other, kN, width));
+    if (other)
+      for (int col = kN - 1; col >= 0; --col) acc = sub(acc, mul(c.T[k * kN + col], other[col]));
     for (int col = kN - 1; col > k; --col) acc = sub(acc, mul(c.R[k * kN + col], delta[col]));
     const float diag = c.R[k * kN + k];
     if (isZero(diag)) {
@@ -360,9 +363,9 @@ __attribute__((noinline)) std::uint32_t backSubstituteCore(const Fp32Conditional
 
 std::uint32_t backSubstituteFp32(const Fp32Conditional& conditional, const float* other, float* delta,
                                  const Fp32Order& order, std::uint32_t* flags) {
-  const int width = checkedWidth(order);
+  checkedWidth(order);  // the order's K does not enter back substitution; it must still be valid
   FlagScope scope;
-  const std::uint32_t status = backSubstituteCore(conditional, other, delta, width);
+  const std::uint32_t status = backSubstituteCore(conditional, other, delta);
   const std::uint32_t f = scope.finish();
   if (flags) *flags = f;
   return status;
@@ -637,7 +640,7 @@ Fp32Solution solveChainFp32(const LinearWindow& window, const Fp32Order& order,
   // Back substitution, x_{N-1} first.
   for (int j = n - 1; j >= 0; --j)
     sol.status |= backSubstituteCore(sol.conditionals[j], j + 1 < n ? sol.delta[j + 1].data() : nullptr,
-                                     sol.delta[j].data(), width);
+                                     sol.delta[j].data());
   finalChecks(sol);
   sol.flags = scope.finish();
   return sol;
@@ -684,7 +687,7 @@ Fp32Solution solveChainIncrementalFp32(const LinearWindow& window, const Fp32Sol
   residualNormFp32(sol);
   for (int j = n - 1; j >= start; --j)
     sol.status |= backSubstituteCore(sol.conditionals[j], j + 1 < n ? sol.delta[j + 1].data() : nullptr,
-                                     sol.delta[j].data(), width);
+                                     sol.delta[j].data());
   finalChecks(sol);
   sol.flags = scope.finish();
   return sol;
@@ -738,11 +741,11 @@ Fp32Solution solveChainParallelFp32(const LinearWindow& window, const Fp32Order&
   }
   residualNormFp32(sol);
   // Back substitution outward: x_m, then both sides (independent chains).
-  sol.status |= backSubstituteCore(sol.conditionals[m], nullptr, sol.delta[m].data(), width);
+  sol.status |= backSubstituteCore(sol.conditionals[m], nullptr, sol.delta[m].data());
   for (int j = m - 1; j >= 0; --j)
-    sol.status |= backSubstituteCore(sol.conditionals[j], sol.delta[j + 1].data(), sol.delta[j].data(), width);
+    sol.status |= backSubstituteCore(sol.conditionals[j], sol.delta[j + 1].data(), sol.delta[j].data());
   for (int j = m + 1; j < n; ++j)
-    sol.status |= backSubstituteCore(sol.conditionals[j], sol.delta[j - 1].data(), sol.delta[j].data(), width);
+    sol.status |= backSubstituteCore(sol.conditionals[j], sol.delta[j - 1].data(), sol.delta[j].data());
   finalChecks(sol);
   sol.flags = scope.finish();
   return sol;

@@ -566,16 +566,16 @@ TEST(Fp32Chain, HashIsFixed) {
   Fp32Order k1, k4, k8;
   k1.reduction_width = 1;
   k4.reduction_width = 4;
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k1)), 0x70dd12200a509776ULL);
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k4)), 0x15bc8d5ad02af007ULL);
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k8)), 0x911760aaabf5768bULL);
-  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k1)), 0x5602824b329cf88fULL);
-  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k8)), 0xa8672ab361de93feULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k1)), 0xc8cdd675250edd3fULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k4)), 0x7f9fc1a5aad54e2bULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k8)), 0xbc3bad717355abceULL);
+  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k1)), 0x323cf04c75e0fe79ULL);
+  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k8)), 0xa2a0b9d15462faecULL);
   // The structural-zero mode gives the same words on this problem (no zero whose
   // sign depends on the mode arises).
   Fp32Order skip;
   skip.skip_structural_zeros = true;
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, skip)), 0x911760aaabf5768bULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, skip)), 0xbc3bad717355abceULL);
   EXPECT_EQ(solveChainFp32(w).status, 0u);
 }
 

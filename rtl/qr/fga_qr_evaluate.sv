@@ -499,4 +499,19 @@ module fga_qr_evaluate #(
   assign unused_idle = lane_idle;
 `endif
 
+`ifndef YOSYS
+  // Phase log (simulation only, +fga_phase_log; scripts/column_timeline.py reads it): one
+  // line per thread phase change, "PH time E thread k residual phase".
+  bit          plog_on;
+  phase_e      plog_ph_q [Threads];
+  initial plog_on = $test$plusargs("fga_phase_log");
+  always_ff @(posedge clk_i) begin
+    for (int t = 0; t < Threads; t++) begin
+      plog_ph_q[t] <= ph_q[t];
+      if (plog_on && rst_ni && ph_q[t] != plog_ph_q[t])
+        $display("PH %0d E %0d %0d %0d %s", $time, t, k_q[t], residual_q[t], ph_q[t].name());
+    end
+  end
+`endif
+
 endmodule

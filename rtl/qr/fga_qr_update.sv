@@ -459,4 +459,20 @@ module fga_qr_update #(
   end
 `endif
 
+`ifndef YOSYS
+  // Phase log (simulation only, +fga_phase_log; scripts/column_timeline.py reads it): one
+  // line per thread phase change, "PH time U instance thread context k pivot phase".
+  bit          plog_on;
+  phase_e      plog_ph_q [2];
+  initial plog_on = $test$plusargs("fga_phase_log");
+  always_ff @(posedge clk_i) begin
+    for (int t = 0; t < 2; t++) begin
+      plog_ph_q[t] <= ph_q[t];
+      if (plog_on && rst_ni && ph_q[t] != plog_ph_q[t])
+        $display("PH %0d U %m %0d %0d %0d %0d %s", $time, t, ctx_q[t], k_q[t], pivot_q[t],
+                 ph_q[t].name());
+    end
+  end
+`endif
+
 endmodule
