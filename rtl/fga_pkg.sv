@@ -63,8 +63,8 @@ package fga_pkg;
   localparam int unsigned MUT_QR_TAG          = 22;  // output header carries another context's tag
   localparam int unsigned MUT_QR_EARLY_ROW    = 23;  // pivot row's term before v_0 is published
   // Chain solver mutants (rtl/mem/, rtl/bsub/, rtl/top/).
-  localparam int unsigned MUT_BSUB_ORDER      = 30;  // back substitution: R part in increasing c
-  localparam int unsigned MUT_BSUB_STALE      = 31;  // back substitution: T part uses this keyframe's delta
+  localparam int unsigned MUT_BSUB_ORDER      = 30;  // back substitution: T part in increasing c
+  localparam int unsigned MUT_BSUB_STALE      = 31;  // back substitution: T part uses +0 for delta_{j+1}
   localparam int unsigned MUT_ASM_ROW         = 32;  // assembly: two factor rows swapped
   localparam int unsigned MUT_TAU_EARLY       = 33;  // forwarded tau row's pivot before the row is in
 

@@ -157,6 +157,10 @@ target_link_libraries(tb_fga_qr_engine PRIVATE fga_qr_tb)
 target_compile_definitions(tb_fga_qr_engine PRIVATE ${FGA_QR_DEFS})
 fga_qr_engine_model(tb_fga_qr_engine Vfga_qr_engine)
 gtest_discover_tests(tb_fga_qr_engine DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "qr" TIMEOUT 1800)
+# The phase log and its reader: one 39x31 block alone gives a timeline of all 30 pivots.
+add_test(NAME QrEngineColumnTimeline
+  COMMAND sh -c "$<TARGET_FILE:tb_fga_qr_engine> --gtest_filter='*SingleBlockLatency*' --phase-log > column_timeline.log && python3 ${PROJECT_SOURCE_DIR}/scripts/column_timeline.py column_timeline.log | tee column_timeline.txt | grep -q 'over 29 steps'")
+set_tests_properties(QrEngineColumnTimeline PROPERTIES LABELS "qr" TIMEOUT 600)
 
 # The same bench on the Yosys proc netlist of a small configuration (what Yosys
 # understood of the RTL), made when CMake configures and again when the RTL changes.
