@@ -505,11 +505,15 @@ module fga_qr_evaluate #(
   bit          plog_on;
   phase_e      plog_ph_q [Threads];
   initial plog_on = $test$plusargs("fga_phase_log");
-  always_ff @(posedge clk_i) begin
-    for (int t = 0; t < Threads; t++) begin
-      plog_ph_q[t] <= ph_q[t];
-      if (plog_on && rst_ni && ph_q[t] != plog_ph_q[t])
-        $display("PH %0d E %0d %0d %0d %s", $time, t, k_q[t], residual_q[t], ph_q[t].name());
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      for (int t = 0; t < Threads; t++) plog_ph_q[t] <= EIdle;
+    end else begin
+      for (int t = 0; t < Threads; t++) begin
+        plog_ph_q[t] <= ph_q[t];
+        if (plog_on && ph_q[t] != plog_ph_q[t])
+          $display("PH %0d E %0d %0d %0d %s", $time, t, k_q[t], residual_q[t], ph_q[t].name());
+      end
     end
   end
 `endif

@@ -465,12 +465,16 @@ module fga_qr_update #(
   bit          plog_on;
   phase_e      plog_ph_q [2];
   initial plog_on = $test$plusargs("fga_phase_log");
-  always_ff @(posedge clk_i) begin
-    for (int t = 0; t < 2; t++) begin
-      plog_ph_q[t] <= ph_q[t];
-      if (plog_on && rst_ni && ph_q[t] != plog_ph_q[t])
-        $display("PH %0d U %m %0d %0d %0d %0d %s", $time, t, ctx_q[t], k_q[t], pivot_q[t],
-                 ph_q[t].name());
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      for (int t = 0; t < 2; t++) plog_ph_q[t] <= TIdle;
+    end else begin
+      for (int t = 0; t < 2; t++) begin
+        plog_ph_q[t] <= ph_q[t];
+        if (plog_on && ph_q[t] != plog_ph_q[t])
+          $display("PH %0d U %m %0d %0d %0d %0d %s", $time, t, ctx_q[t], k_q[t], pivot_q[t],
+                   ph_q[t].name());
+      end
     end
   end
 `endif
