@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # make synth: Yosys synth_xilinx (xc7) of each FP unit at its default configuration, of
-# the QR engine at the configurations in QR_CONFIGS and of fga_top (the whole accelerator)
-# at TOP_CONFIGS.
+# the QR engine at the configurations in QR_CONFIGS, of the back-substitution unit at
+# BSUB_CONFIGS and of fga_top (the whole accelerator) at TOP_CONFIGS.
 # Writes RESULTS/synth/<module>[_<config>].{log,stat.json} and RESULTS/synth.json.
 #   synth/synth.sh RESULTS_DIR
-# UNITS (default: the four FP units), QR_CONFIGS and TOP_CONFIGS (defaults below; ""
+# UNITS (default: the four FP units), QR_CONFIGS, BSUB_CONFIGS and TOP_CONFIGS (defaults below; ""
 # skips them: the engine's default configuration and fga_top take Yosys the better part
 # of an hour each) select what runs; synth.json keeps the entries of earlier runs that
 # this run did not redo.
@@ -54,10 +54,14 @@ synth_config() {
   levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
   rows+=("$top|${params:-default}|$out/${top}_$name.stat.json|$levels")
 }
-# The QR engine, then the accelerator top.
+# The QR engine, the back-substitution unit, then the accelerator top.
 qr_srcs="rtl/fga_pkg.sv $(ls rtl/fp/*.sv rtl/qr/*.sv | tr '\n' ' ')"
 for cfg in ${QR_CONFIGS-small:NU=1,Lanes=2,Contexts=2 default:}; do
   synth_config fga_qr_engine "$qr_srcs" "$cfg"
+done
+bsub_srcs="rtl/fga_pkg.sv $(ls rtl/fp/*.sv rtl/bsub/*.sv | tr '\n' ' ')"
+for cfg in ${BSUB_CONFIGS-default:}; do
+  synth_config fga_bsub "$bsub_srcs" "$cfg"
 done
 top_srcs="rtl/fga_pkg.sv $(ls rtl/fp/*.sv rtl/qr/*.sv rtl/mem/*.sv rtl/bsub/*.sv rtl/top/*.sv | tr '\n' ' ')"
 for cfg in ${TOP_CONFIGS-default:}; do
