@@ -580,22 +580,38 @@ module fga_qr_engine #(
   // ---------------------------------------------------------------------------
   // Output
   // ---------------------------------------------------------------------------
-  logic               out_sel_valid, out_busy, out_free;
+  logic               out_sel_valid, out_busy, out_free, out_row_final;
   logic [CtxBits-1:0] out_sel_ctx, out_ctx, out_hdr_ctx;
-  logic [5:0]         out_col;
+  logic [5:0]         out_col, out_row;
   logic [AddrBits-1:0] out_aux_addr;
   logic [31:0]        out_status;
 
-  always_comb begin
-    out_sel_valid = 1'b0;
-    out_sel_ctx   = '0;
-    for (int c = Contexts - 1; c >= 0; c--) begin
-      if (cst_q[c] == CtxOut) begin
-        out_sel_valid = 1'b1;
-        out_sel_ctx   = CtxBits'(c);
-      end
+  // The blocks go out in load order (oq_q[0] first, oq_n_q of them), each as soon as it
+  // is in: its upper rows as they become final, the rest once it is done.
+  logic [CtxBits-1:0] oq_q [Contexts];
+  logic [CtxBits:0]   oq_n_q;
+  logic               oq_pop;
+  assign out_sel_ctx   = oq_q[0];
+  assign out_sel_valid = oq_n_q != '0 && cst_q[oq_q[0]] != CtxLoad;
+  assign oq_pop        = out_sel_valid && !out_busy;
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      oq_n_q <= '0;
+    end else begin
+      oq_n_q <= oq_n_q + (CtxBits+1)'(ld_hdr) - (CtxBits+1)'(oq_pop);
     end
   end
+  always_ff @(posedge clk_i) begin
+    if (oq_pop)
+      for (int e = 0; e + 1 < Contexts; e++) oq_q[e] <= oq_q[e + 1];
+    if (ld_hdr) oq_q[32'(oq_n_q) - 32'(oq_pop)] <= ld_ctx;
+  end
+
+  // Row i of the context being output is final once pivot i is published and every
+  // later column has taken it (its slot no longer holds it).
+  assign out_row_final = kev_q[out_ctx] > out_row &&
+                         !(sl_valid_q[32'(out_ctx)*2 + 32'(out_row[0])] &&
+                           sl_k_q[32'(out_ctx)*2 + 32'(out_row[0])] == out_row);
 
   // Status word (docs/qr-engine.md); the output adds the non-finite result bit.
   always_comb begin
@@ -637,6 +653,9 @@ module fga_qr_engine #(
     .sel_ctx_i  (out_sel_ctx),
     .busy_o     (out_busy),
     .ctx_o      (out_ctx),
+    .row_o      (out_row),
+    .row_final_i(out_row_final),
+    .done_i     (cst_q[out_ctx] == CtxOut),
     .hdr_word_i ({hdr_q[out_hdr_ctx][31:24], hdr_q[out_ctx][23:0]}),
     .reject_i   (reject_q[out_ctx] != 4'd0),
     .status_i   (out_status),
@@ -1108,6 +1127,8 @@ module fga_qr_engine #(
     assign wctx = unit_wr_addr[u][AddrBits-1:6];
     assert property (@(posedge clk_i) disable iff (!rst_ni) we |-> may_write[wctx]);
   end
+  // The output queue holds each allocated context at most once.
+  assert property (@(posedge clk_i) disable iff (!rst_ni) ld_hdr |-> 32'(oq_n_q) < Contexts);
   // A loaded value never meets an Update unit's write in its bank.
   assert property (@(posedge clk_i) disable iff (!rst_ni) ld_val_we |-> !ld_wr_block);
   // The Evaluate unit reads a row only once its last update has landed.

@@ -1,23 +1,27 @@
-// fga_qr_output: a finished context onto the QR engine's result stream (docs/qr-engine.md).
+// fga_qr_output: a context onto the QR engine's result stream (docs/qr-engine.md), while
+// it is eliminated.
 //
-// Header echo, then (unless the block was rejected) the upper rows i = n_elim-1 down to 0,
-// each with columns i .. cols-1 (R_ii from the alpha registers, the rest from the banks):
-// the last rows first, so that a chain solver has the part it passes on (tau) before the
-// conditional; then the remainder
-// (columns and rows from n_elim, column-major), the residual sum of squares, the status
-// word and the cycles word (TLAST). Entries outside the pattern are +0. The output
-// register is the stream's: valid never waits for ready. The context is freed when its
-// last word is taken.
+// Header echo once the block is in (its reject bit known), then (unless the block was
+// rejected) the upper rows i = 0 .. n_elim-1, each once it is final (row_final_i: pivot
+// i published and taken by every later column), with columns i .. cols-1 (R_ii from the
+// alpha registers, the rest from the banks); then, once the context is done, the
+// remainder (columns and rows from n_elim, column-major), the residual sum of squares,
+// the status word and the cycles word (TLAST). Entries outside the pattern are +0. The
+// output register is the stream's: valid never waits for ready. The context is freed
+// when its last word is taken.
 module fga_qr_output #(
   parameter int unsigned CtxBits = 2
 ) (
   input  logic               clk_i,
   input  logic               rst_ni,
-  input  logic               sel_valid_i,   // a context waits for output
+  input  logic               sel_valid_i,   // the next context in load order is in
   input  logic [CtxBits-1:0] sel_ctx_i,
   output logic               busy_o,        // a context is being output: ctx_o
   output logic [CtxBits-1:0] ctx_o,
   // The context's fields (ctx_o)
+  output logic [5:0]         row_o,         // the upper row looked up in row_final_i
+  input  logic               row_final_i,
+  input  logic               done_i,        // eliminated (or drained): the rest is known
   input  logic [31:0]        hdr_word_i,
   input  logic               reject_i,
   input  logic [31:0]        status_i,      // everything but the non-finite result bit
@@ -82,24 +86,20 @@ module fga_qr_output #(
         load        = can_load;
         word        = hdr_word_i | {13'd0, reject_i, 18'd0};
         nonfinite_d = 1'b0;
-        i_d         = nelim - 6'd1;
-        c_d         = nelim - 6'd1;
+        // The upper rows from (0, 0); with none, the remainder from (0, 0).
+        i_d         = 6'd0;
+        c_d         = 6'd0;
         if (reject_i) state_d = OStat;
         else if (nelim != 6'd0) state_d = OUpper;
-        else begin
-          // No upper rows: the remainder starts at (0, 0).
-          i_d     = 6'd0;
-          c_d     = 6'd0;
-          state_d = rem_empty ? ORes : ORem;
-        end
+        else state_d = rem_empty ? ORes : ORem;
       end
       OUpper: begin
-        load = can_load && (c_q == i_q || aux_gnt_i);
+        load = can_load && row_final_i && (c_q == i_q || aux_gnt_i);
         if (load) begin
           if (c_q == cols - 6'd1) begin
-            i_d = i_q - 6'd1;
-            c_d = i_q - 6'd1;
-            if (i_q == 6'd0) begin
+            i_d = i_q + 6'd1;
+            c_d = i_q + 6'd1;
+            if (i_q == nelim - 6'd1) begin
               i_d     = nelim;
               c_d     = nelim;
               state_d = rem_empty ? ORes : ORem;
@@ -110,7 +110,7 @@ module fga_qr_output #(
         end
       end
       ORem: begin
-        load = can_load && aux_gnt_i;
+        load = can_load && done_i && aux_gnt_i;
         if (load) begin
           if (i_q == rows - 6'd1) begin
             i_d = nelim;
@@ -122,12 +122,12 @@ module fga_qr_output #(
         end
       end
       ORes: begin
-        load = can_load;
+        load = can_load && done_i;
         word = residual_i;
         if (load) state_d = OStat;
       end
       OStat: begin
-        load = can_load;
+        load = can_load && done_i;
         word = status_i | {23'd0, nonfinite_q, 8'd0};
         if (load) state_d = OCycles;
       end
@@ -171,6 +171,7 @@ module fga_qr_output #(
 
   assign busy_o      = (state_q != OIdle);
   assign ctx_o       = ctx_q;
+  assign row_o       = i_q;
   assign out_valid_o = out_valid_q;
   assign out_data_o  = out_data_q;
   assign out_last_o  = out_last_q;

@@ -1,10 +1,10 @@
 // fga_chain_collect: the QR engine's result of block j into the chain's memories
 // (docs/architecture.md "Chain solver", result format in docs/qr-engine.md).
 //
-//   rows 15..       tau_{j+1}, first (the engine sends the last rows first): dropped,
-//                   the engine forwards them into block j + 1 itself
-//   rows 0..14      R_j, T_j, d_j: the Bayes-net memory at j * BN_STRIDE, row i at
-//                   i*cols - i(i-1)/2 (the layout fga_bsub reads)
+//   rows 0..14      R_j, T_j, d_j (the engine sends each row once it is final, while
+//                   block j is still eliminated): the Bayes-net memory at j * BN_STRIDE,
+//                   row i at i*cols - i(i-1)/2 (the layout fga_bsub reads)
+//   rows 15..       tau_{j+1}: dropped, the engine forwards them into block j + 1 itself
 //   remainder       dropped (its last column's sum of squares comes next)
 //   residual        total := total + residual (FP32; the model's running sum, since
 //                   a sum of squares is never -0, adding it to +0 is exact)
@@ -129,7 +129,7 @@ module fga_chain_collect #(
           rejected_d = in_data_i[18];
           rem_d      = 12'(({6'd0, in_data_i[11:6]} - {6'd0, in_data_i[17:12]}) *
                            ({6'd0, in_data_i[5:0]} - {6'd0, in_data_i[17:12]}));
-          row_d      = in_data_i[17:12] - 6'd1;
+          row_d      = 6'd0;
           if (in_data_i[5:0] < 6'd15) deficient = 1'b1;
           if (in_data_i[18]) begin
             engine_error_d = 1'b1;
@@ -146,8 +146,8 @@ module fga_chain_collect #(
           if (row_q < 6'd15) bn_we_o = 1'b1;
           if (col_q + 6'd1 == cols_q - row_q) begin
             col_d = 6'd0;
-            row_d = row_q - 6'd1;
-            if (row_q == 6'd0) state_d = (rem_q != 12'd0) ? CoRemainder : CoResidual;
+            row_d = row_q + 6'd1;
+            if (row_q == nelim_q - 6'd1) state_d = (rem_q != 12'd0) ? CoRemainder : CoResidual;
           end else begin
             col_d = col_q + 6'd1;
           end

@@ -63,6 +63,7 @@ struct QrRunStats {
   std::uint32_t blocks_o = 0;
   std::uint32_t lane_busy_o = 0;
   std::vector<std::uint32_t> cycle_words;             // per item (index), 0 if none
+  std::vector<long> words_at_done;                    // per item: words out at its done pulse (-1: none)
   std::vector<std::vector<std::uint32_t>> outputs;    // per item: words received (incl. cycles)
   double wall_s = 0.0;
 };
@@ -146,17 +147,31 @@ class QrMonitor {
   std::uniform_real_distribution<double> u_{0.0, 1.0};
 };
 
-// Predicted words per tag; output frames come in the order the blocks finish.
+// Predicted words per tag; output frames must come in the order the blocks came.
 class QrScoreboard {
  public:
   QrScoreboard(const std::vector<QrItem>& items, QrRunStats& stats) : items_(items), stats_(stats) {
     stats_.cycle_words.assign(items.size(), 0);
+    stats_.words_at_done.assign(items.size(), -1);
     stats_.outputs.assign(items.size(), {});
   }
   void expect(std::size_t index, std::uint8_t tag) {
     if (pending_.count(tag)) note("tag " + std::to_string(tag) + " reused while in flight");
     pending_[tag] = index;
+    order_.push_back(tag);
     stats_.words_expected += items_[index].expected.words.size();
+  }
+  // The engine's done pulse for tag: how many of its words have left by then.
+  void done(std::uint8_t tag) {
+    std::size_t index = SIZE_MAX;
+    if (inFrame_ && current_ != SIZE_MAX && currentTag_ == tag) index = current_;
+    auto it = pending_.find(tag);
+    if (it != pending_.end()) index = it->second;
+    if (index == SIZE_MAX) {
+      note("done pulse for tag " + std::to_string(tag) + ", not in flight");
+      return;
+    }
+    stats_.words_at_done[index] = long(stats_.outputs[index].size());
   }
   int outstanding() const { return int(pending_.size()) + (inFrame_ ? 1 : 0); }
   // One output word; returns false on a mismatch.
@@ -167,6 +182,14 @@ class QrScoreboard {
       pos_ = 0;
       frameBad_ = false;
       const std::uint8_t tag = std::uint8_t(data >> 24);
+      if (!order_.empty() && order_.front() != tag)
+        ok = fail("output frame with tag " + std::to_string(tag) + " before tag " +
+                  std::to_string(order_.front()) + ", which came first");
+      for (auto o = order_.begin(); o != order_.end(); ++o)
+        if (*o == tag) {
+          order_.erase(o);
+          break;
+        }
       auto it = pending_.find(tag);
       if (it == pending_.end()) {
         current_ = SIZE_MAX;
@@ -174,6 +197,7 @@ class QrScoreboard {
                   " not in flight");
       } else {
         current_ = it->second;
+        currentTag_ = tag;
         pending_.erase(it);
       }
     }
@@ -209,6 +233,7 @@ class QrScoreboard {
   }
   void clear() {
     pending_.clear();
+    order_.clear();
     inFrame_ = false;
   }
 
@@ -226,7 +251,7 @@ class QrScoreboard {
     if (pos == 0) return "header";
     if (item.expected.rejected) return "status";
     std::size_t k = 1;
-    for (int i = e - 1; i >= 0; --i)  // the upper rows come last first
+    for (int i = 0; i < e; ++i)  // the upper rows, first row first
       for (int c = i; c < n; ++c, ++k)
         if (k == pos) return "R/upper (" + std::to_string(i) + "," + std::to_string(c) + ")";
     for (int c = e; c < n; ++c)
@@ -245,9 +270,11 @@ class QrScoreboard {
   const std::vector<QrItem>& items_;
   QrRunStats& stats_;
   std::map<std::uint8_t, std::size_t> pending_;  // tag -> item
+  std::deque<std::uint8_t> order_;               // tags in flight, in the order they came
   bool inFrame_ = false;
   bool frameBad_ = false;
   std::size_t current_ = 0;
+  std::uint8_t currentTag_ = 0;
   std::size_t pos_ = 0;
 };
 
@@ -283,7 +310,10 @@ QrRunStats runQrItems(QrSim<Model>& sim, const std::vector<QrItem>& items, const
     const bool outFire = ready && m.out_valid_o;
     const std::uint32_t outData = m.out_data_o;
     const bool outLast = m.out_last_o;
-    if (m.done_o) stats.done_pulses++;
+    if (m.done_o) {
+      stats.done_pulses++;
+      board.done(std::uint8_t(m.done_tag_o));
+    }
     if (inFire && firstInput) {
       stats.cycles_o_first_input = m.cycles_o;
       firstInput = false;

@@ -94,7 +94,7 @@ QrPrediction predictQrBlock(const QrBlock& b, std::uint8_t tag) {
   auto at = [&p, &b](int r, int c) { return floatBits(p.output[std::size_t(c) * b.rows + r]); };
   p.words.reserve(qrOutputWords(b.rows, b.cols, b.n_elim));
   p.words.push_back(qrHeader(b.rows, b.cols, b.n_elim, tag, b.fwd_rows, b.hold));
-  for (int i = b.n_elim - 1; i >= 0; --i)  // the upper rows, last first
+  for (int i = 0; i < b.n_elim; ++i)  // the upper rows, each once it is final
     for (int c = i; c < b.cols; ++c) p.words.push_back(at(i, c));
   for (int c = b.n_elim; c < b.cols; ++c)
     for (int r = b.n_elim; r < b.rows; ++r) p.words.push_back(at(r, c));
@@ -179,7 +179,7 @@ bool decodeQrOutput(const std::vector<std::uint32_t>& w, std::vector<float>* blo
   if (w.size() + 1 != qrOutputWords(m, n, e)) return false;
   block->assign(std::size_t(m) * n, 0.0f);
   std::size_t k = 1;
-  for (int i = e - 1; i >= 0; --i)
+  for (int i = 0; i < e; ++i)
     for (int c = i; c < n; ++c) (*block)[std::size_t(c) * m + i] = bitsFloat(w[k++]);
   for (int c = e; c < n; ++c)
     for (int r = e; r < m; ++r) (*block)[std::size_t(c) * m + r] = bitsFloat(w[k++]);

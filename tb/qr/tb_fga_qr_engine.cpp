@@ -165,17 +165,24 @@ TEST(FGA_QR_SUITE, LioWalkingBlocks) { lioTest("walking", 0.0); }
 TEST(FGA_QR_SUITE, LioParkBlocks) { lioTest("park", 0.0); }
 TEST(FGA_QR_SUITE, LioKittiGpsBlocks) { lioTest("kitti-gps", 0.0); }
 
+// Up to n undamped 39x31 blocks of the walking trace (none, with why, if the trace
+// cannot be made).
+std::vector<QrBlock> walking39x31(std::uint64_t seedOffset, std::size_t n, std::string* why) {
+  std::vector<QrBlock> pick;
+  for (const QrBlock& b : lioTraceBlocks("walking", 12, 0.0, tbOptions().seed + seedOffset, why))
+    if (b.rows == 39 && b.cols == 31 && pick.size() < n) pick.push_back(b);
+  return pick;
+}
+
 // One block at a time, no idle, no back-pressure: the latency of one block alone (its
 // cycles word: header accepted to the end of its elimination), the figure the column
 // chain sets. Printed, not asserted (a benchmark figure); the words are checked.
 TEST(FGA_QR_SUITE, SingleBlockLatency) {
   QrVerifyFragment f = fragment();
   std::string why;
-  std::vector<QrBlock> blocks = lioTraceBlocks("walking", 12, 0.0, tbOptions().seed + 12, &why);
-  if (blocks.empty()) GTEST_SKIP() << why;
-  std::vector<QrBlock> pick;
-  for (const QrBlock& b : blocks)
-    if (b.rows == 39 && b.cols == 31 && pick.size() < 4) pick.push_back(b);
+  std::vector<QrBlock> pick = walking39x31(12, 4, &why);
+  if (pick.empty() && !why.empty()) GTEST_SKIP() << why;
+  ASSERT_FALSE(pick.empty()) << "no 39x31 block in the walking trace";
   const std::vector<QrBlock> damped = lioTraceBlocks("walking", 12, 1e-3, tbOptions().seed + 12, &why);
   for (const QrBlock& b : damped)
     if (b.rows == 54 && b.cols == 31 && pick.size() < 8) pick.push_back(b);
@@ -193,7 +200,31 @@ TEST(FGA_QR_SUITE, SingleBlockLatency) {
   }
   std::printf("  one block alone: 39x31 LIO %.0f cycles (%d blocks), 54x31 damped %.0f cycles (%d blocks)\n",
               n[0] ? sum[0] / n[0] : 0.0, n[0], n[1] ? sum[1] / n[1] : 0.0, n[1]);
-  EXPECT_GT(n[0], 0) << "no 39x31 block in the walking trace";
+  finish(f);
+}
+
+// A block's result leaves while it is eliminated (docs/qr-engine.md, "Output block"):
+// with no back-pressure, by its done pulse every upper row but the last is out, so its
+// context is free a few words after its elimination ends.
+TEST(FGA_QR_SUITE, OutputDuringElimination) {
+  QrVerifyFragment f = fragment();
+  std::string why;
+  const std::vector<QrBlock> pick = walking39x31(13, 4, &why);
+  if (pick.empty() && !why.empty()) GTEST_SKIP() << why;
+  ASSERT_FALSE(pick.empty()) << "no 39x31 block in the walking trace";
+  QrRunConfig cfg = baseConfig(13);
+  cfg.idle_prob = 0.0;
+  cfg.backpressure_prob = 0.0;
+  cfg.max_in_flight = 1;
+  const QrRunStats s = runAndCheck(qrItemsFromBlocks(pick), cfg, &f);
+  for (std::size_t i = 0; i < pick.size(); ++i) {
+    const QrBlock& b = pick[i];
+    long before = 1;  // the header echo
+    for (int r = 0; r + 1 < b.n_elim; ++r) before += b.cols - r;
+    const long total = long(qrOutputWords(b.rows, b.cols, b.n_elim));
+    std::printf("  block %zu: %ld of %ld words out at its done pulse\n", i, s.words_at_done[i], total);
+    EXPECT_GE(s.words_at_done[i], before) << "block " << i << ": its upper rows did not leave during its elimination";
+  }
   finish(f);
 }
 

@@ -107,13 +107,16 @@ TEST(QrStream, FaultyFrames) {
 TEST(QrStream, ScoreboardCatchesABrokenWord) {
   std::mt19937_64 rng(5);
   std::vector<QrItem> items = qrItemsFromBlocks({randomDenseBlock(rng, 16, 16, 15), randomDenseBlock(rng, 9, 4, 3)});
-  for (int broken = -1; broken < 3; ++broken) {
+  // broken 0: a word, 1: a status word, 2: TLAST early, 3: the second block's result
+  // before the first's (the engine answers in load order).
+  for (int broken = -1; broken < 4; ++broken) {
     QrRunStats stats;
     QrScoreboard board(items, stats);
     board.expect(0, qrTagOf(0));
     board.expect(1, qrTagOf(1));
-    // Second block finishes first.
-    for (std::size_t it : {std::size_t(1), std::size_t(0)}) {
+    const std::vector<std::size_t> order =
+        broken == 3 ? std::vector<std::size_t>{1, 0} : std::vector<std::size_t>{0, 1};
+    for (std::size_t it : order) {
       std::vector<std::uint32_t> w = items[it].expected.words;
       if (broken == 0 && it == 0) w[5] ^= 1u;
       if (broken == 1 && it == 1) w.back() ^= 0x20u;
