@@ -225,9 +225,23 @@ module fga_qr_engine #(
   logic [31:0]            aux_data;
   logic [31:0]            bank_aux_data [NU*NColsMax];
 
-  // The unit and local index of column col of context ctx.
-  function automatic int unsigned unit_of(input int unsigned ctx, input int unsigned col);
-    unit_of = (ctx % Groups) * UPG + col % UPG;
+  // The unit and local index of column col of context ctx. The column's place in its
+  // group comes from constant tables over the 64 column indices: col % UPG and col / UPG
+  // on a run-time column synthesize to dividers when UPG is not a power of two.
+  function automatic logic [64*6-1:0] col_table(input logic local_index);
+    for (int j = 0; j < 64; j++) begin
+      col_table[j*6 +: 6] = local_index ? 6'(j / UPG) : 6'(j % UPG);
+    end
+  endfunction
+  localparam logic [64*6-1:0] ColUnit  = col_table(1'b0);
+  localparam logic [64*6-1:0] ColLocal = col_table(1'b1);
+
+  function automatic int unsigned unit_of(input int unsigned ctx, input logic [5:0] col);
+    unit_of = (ctx % Groups) * UPG + 32'(ColUnit[col*6 +: 6]);
+  endfunction
+
+  function automatic int unsigned local_of(input logic [5:0] col);
+    local_of = 32'(ColLocal[col*6 +: 6]);
   endfunction
 
   for (genvar u = 0; u < NU; u++) begin : g_unit_banks
@@ -269,9 +283,9 @@ module fga_qr_engine #(
   logic [CtxBits-1:0] aux_ctx;
   assign aux_ctx     = aux_addr[AddrBits-1:6];
   assign ld_wr_block = (ld_col < 6'(MaxCols)) &&
-                       unit_wr_en[unit_of(32'(ld_ctx), 32'(ld_col))][32'(ld_col) / UPG];
-  assign aux_data    = bank_aux_data[unit_of(32'(aux_ctx), 32'(aux_col)) * NColsMax +
-                                     32'(aux_col) / UPG];
+                       unit_wr_en[unit_of(32'(ld_ctx), ld_col)][local_of(ld_col)];
+  assign aux_data    = bank_aux_data[unit_of(32'(aux_ctx), 6'(aux_col)) * NColsMax +
+                                     local_of(6'(aux_col))];
 
   // ---------------------------------------------------------------------------
   // Evaluate unit
@@ -727,7 +741,7 @@ module fga_qr_engine #(
     cp_acol = cp_last ? cols_of[cp_src] - 6'd1 : fsh_q[cp_dst] + fpos_q[cp_dst];
     // The destination bank's write port: an Update unit's write or a loaded value first.
     cp_block = (cp_bcol < 6'(MaxCols)) &&
-               (unit_wr_en[unit_of(32'(cp_dst), 32'(cp_bcol))][32'(cp_bcol) / UPG] ||
+               (unit_wr_en[unit_of(32'(cp_dst), cp_bcol)][local_of(cp_bcol)] ||
                 (ld_val_we && ld_col == cp_bcol && 32'(ld_ctx) % Groups == 32'(cp_dst) % Groups));
     cp_aux = cp_found && !cp_diag && !cp_block && !ev_aux_req;
     cp_go  = cp_found && !cp_block && (cp_diag || !ev_aux_req);
@@ -824,14 +838,14 @@ module fga_qr_engine #(
         applied_d[c*MaxCols + j] = k;
         busy_d[c*MaxCols + j]    = busy_q[c*MaxCols + j];
         if (skip) applied_d[c*MaxCols + j] = k + 6'd1;
-        if (job_valid[unit_of(c, j)] && job_ctx[unit_of(c, j)] == CtxBits'(c) &&
-            u_pick[unit_of(c, j)][j / UPG])
+        if (job_valid[unit_of(c, 6'(j))] && job_ctx[unit_of(c, 6'(j))] == CtxBits'(c) &&
+            u_pick[unit_of(c, 6'(j))][local_of(6'(j))])
           busy_d[c*MaxCols + j] = 1'b1;
-        if (u_done[unit_of(c, j)] && u_done_ctx[unit_of(c, j)] == CtxBits'(c) &&
-            u_done_cols[unit_of(c, j)][j / UPG]) begin
+        if (u_done[unit_of(c, 6'(j))] && u_done_ctx[unit_of(c, 6'(j))] == CtxBits'(c) &&
+            u_done_cols[unit_of(c, 6'(j))][local_of(6'(j))]) begin
           applied_d[c*MaxCols + j] = k + 6'd1;
           busy_d[c*MaxCols + j]    = 1'b0;
-          pat_d[c*MaxCols + j]     = pat_q[c*MaxCols + j] | u_done_s[unit_of(c, j)];
+          pat_d[c*MaxCols + j]     = pat_q[c*MaxCols + j] | u_done_s[unit_of(c, 6'(j))];
         end
         if (ld_hdr && ld_ctx == CtxBits'(c)) begin
           applied_d[c*MaxCols + j] = 6'd0;
@@ -852,19 +866,19 @@ module fga_qr_engine #(
       logic [5:0] k;
       k  = kev_q[c];
       pend_d[c] = pend_q[c];
-      if (unit_wr_en[unit_of(c, 32'(k))][32'(k) / UPG] &&
-          unit_wr_addr[unit_of(c, 32'(k))][AddrBits-1:6] == CtxBits'(c))
-        pend_d[c][unit_wr_addr[unit_of(c, 32'(k))][5:0]] = 1'b0;
-      if (job_valid[unit_of(c, 32'(k))] && job_ctx[unit_of(c, 32'(k))] == CtxBits'(c) &&
-          u_pick[unit_of(c, 32'(k))][32'(k) / UPG])
-        pend_d[c] = job_s_of[unit_of(c, 32'(k))];
+      if (unit_wr_en[unit_of(c, k)][local_of(k)] &&
+          unit_wr_addr[unit_of(c, k)][AddrBits-1:6] == CtxBits'(c))
+        pend_d[c][unit_wr_addr[unit_of(c, k)][5:0]] = 1'b0;
+      if (job_valid[unit_of(c, k)] && job_ctx[unit_of(c, k)] == CtxBits'(c) &&
+          u_pick[unit_of(c, k)][local_of(k)])
+        pend_d[c] = job_s_of[unit_of(c, k)];
       // The job of an announced reflection k holding column k + 1: its last update
       // before it is the pivot (the Evaluate unit has read every row of column k).
-      if (32'(k) + 1 < MaxCols && job_valid[unit_of(c, 32'(k) + 1)] &&
-          job_ctx[unit_of(c, 32'(k) + 1)] == CtxBits'(c) &&
-          u_pick[unit_of(c, 32'(k) + 1)][(32'(k) + 1) / UPG] &&
-          sl_ann_q[c*2 + 32'(k[0])] && job_slot[unit_of(c, 32'(k) + 1)] == k[0])
-        pend_d[c] = job_s_of[unit_of(c, 32'(k) + 1)];
+      if (32'(k) + 1 < MaxCols && job_valid[unit_of(c, k + 6'd1)] &&
+          job_ctx[unit_of(c, k + 6'd1)] == CtxBits'(c) &&
+          u_pick[unit_of(c, k + 6'd1)][local_of(k + 6'd1)] &&
+          sl_ann_q[c*2 + 32'(k[0])] && job_slot[unit_of(c, k + 6'd1)] == k[0])
+        pend_d[c] = job_s_of[unit_of(c, k + 6'd1)];
       if (ld_hdr && ld_ctx == CtxBits'(c)) pend_d[c] = '0;
       // Only a pivot's reads wait on it: the residual reads a column that is done, while
       // column n_elim (never a pivot) may still take jobs.

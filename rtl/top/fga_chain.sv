@@ -14,7 +14,7 @@ module fga_chain #(
   parameter logic [31:0] SupportedModes = 32'h1,
   // The QR engine (docs/qr-engine.md). Serial mode keeps two consecutive blocks in it
   // (the second takes tau from the first by forwarding): two contexts, a few units.
-  parameter int unsigned NU             = 2,
+  parameter int unsigned NU             = 3,
   parameter int unsigned Lanes          = 8,
   parameter int unsigned Contexts       = 2
 ) (

@@ -5,7 +5,7 @@
 module fga_top #(
   parameter int unsigned MaxKeyframes = 64,
   parameter int unsigned MemWords     = 32768,
-  parameter int unsigned NU           = 2,
+  parameter int unsigned NU           = 3,
   parameter int unsigned Lanes        = 8,
   parameter int unsigned Contexts     = 2
 ) (

@@ -20,9 +20,9 @@ add_executable(fga-demo chain/demo_fga_top.cpp)
 target_link_libraries(fga-demo PRIVATE fga_top_vl)
 
 # The same bench on the Yosys proc netlist of a small configuration (what Yosys
-# understood of the RTL): 8 keyframes, 4,096 value words, engine NU 1 / Lanes 2 /
+# understood of the RTL): 8 keyframes, 4,096 value words, engine NU 3 / Lanes 2 /
 # Contexts 2; made when CMake configures and again when the RTL changes.
-set(FGA_TOP_NETLIST_PARAMS -set MaxKeyframes 8 -set MemWords 4096 -set NU 1 -set Lanes 2
+set(FGA_TOP_NETLIST_PARAMS -set MaxKeyframes 8 -set MemWords 4096 -set NU 3 -set Lanes 2
     -set Contexts 2)
 set(FGA_TOP_NETLIST ${CMAKE_CURRENT_BINARY_DIR}/netlist/fga_top_proc.v)
 set(stale FALSE)
@@ -32,7 +32,7 @@ foreach(src ${FGA_TOP_SRCS} ${PROJECT_SOURCE_DIR}/synth/netlist.sh)
   endif()
 endforeach()
 if(stale)
-  message(STATUS "Yosys proc netlist of fga_top (8 keyframes, NU 1, Lanes 2, Contexts 2)")
+  message(STATUS "Yosys proc netlist of fga_top (8 keyframes, NU 3, Lanes 2, Contexts 2)")
   execute_process(
     COMMAND ${PROJECT_SOURCE_DIR}/synth/netlist.sh fga_top proc ${FGA_TOP_NETLIST}
             ${FGA_TOP_NETLIST_PARAMS} -- ${FGA_TOP_SRCS}
