@@ -78,11 +78,12 @@ package fga_pkg;
   localparam logic [31:0] FP_NEG_ZERO  = 32'h8000_0000;  // x + (-0) = x for every x, no flag
   localparam logic [31:0] FP_POS_ZERO  = 32'h0000_0000;
   localparam logic [31:0] FP_ONE       = 32'h3F80_0000;
-  // Latencies the engine's schedules are built on (the units' default Depths).
-  localparam int unsigned QR_MUL_LAT   = 4;
-  localparam int unsigned QR_ADD_LAT   = 6;
-  localparam int unsigned QR_SQRT_LAT  = 15;
-  localparam int unsigned QR_DIV_LAT   = 14;
+  // Latencies the engine's schedules are built on: the units' default Depths, SPEC section 8's
+  // "typical" 3 / 4 / 12 / 12 (a QR column step crosses 5 multiplies and 10 adds).
+  localparam int unsigned QR_MUL_LAT   = 3;
+  localparam int unsigned QR_ADD_LAT   = 4;
+  localparam int unsigned QR_SQRT_LAT  = 12;
+  localparam int unsigned QR_DIV_LAT   = 12;
 
   // ---------------------------------------------------------------------------
   // Chain solver (docs/architecture.md "Chain solver")

@@ -11,6 +11,8 @@
 # Logic levels: cells (LUT, MUXF7/8, CARRY4) on the longest path between flip-flops
 # or ports, from `ltp -noff` after deleting flip-flops and DSP/RAM blocks (ltp does
 # not treat FDRE as a flip-flop, so registers must go first).
+# SHARE (default "share") is the resource-sharing pass of the parameterized tops' flow;
+# SHARE="share -fast" gives Yosys easier SAT problems (the config is labelled with it).
 set -euo pipefail
 results=${1:-build/results}
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -41,18 +43,25 @@ done
 # the RTL's defaults): synth_config TOP "SOURCES" CONFIG.
 synth_config() {
   local top=$1 srcs=$2 cfg=$3
-  local name=${cfg%%:*} params=${cfg#*:} chparam="" log levels
+  local name=${cfg%%:*} params=${cfg#*:} chparam="" log levels label
+  local xopts="-family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut" share=${SHARE:-share}
   [ -n "$params" ] && chparam="chparam $(echo "$params" | sed -E 's/([A-Za-z]+)=([0-9]+)/-set \1 \2/g; s/,/ /g') $top;"
   log="$out/${top}_$name.log"
   echo "synth $top ($name: ${params:-RTL defaults})"
+  # synth_xilinx's script with its coarse step spelled out, so that SHARE can replace its
+  # SAT-based resource sharing (the engine at NU 5 spent over 40 minutes in it).
   yosys -l "$log" -p "read_verilog -sv $srcs; $chparam hierarchy -check -top $top; \
     proc; check -assert; chformal -remove; \
-    synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut; \
+    synth_xilinx $xopts -run :coarse; \
+    techmap -map +/cmp2lut.v -map +/cmp2lcu.v -D LUT_WIDTH=6; alumacc; $share; opt; \
+    memory -nomap; opt_clean; synth_xilinx $xopts -run map_memory:; \
     tee -q -o $out/${top}_$name.stat.json stat -json; \
     delete t:FD* t:DSP48E1 t:RAMB18E1 t:RAMB36E1 t:RAM*; ltp -noff" >/dev/null || {
       echo "synth.sh: yosys failed on $top ($name), see $log" >&2; exit 1; }
   levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
-  rows+=("$top|${params:-default}|$out/${top}_$name.stat.json|$levels")
+  label=${params:-default}
+  [ "$share" = share ] || label="$label ($share)"
+  rows+=("$top|$label|$out/${top}_$name.stat.json|$levels")
 }
 # The QR engine, the back-substitution unit, then the accelerator top.
 qr_srcs="rtl/fga_pkg.sv $(ls rtl/fp/*.sv rtl/qr/*.sv | tr '\n' ' ')"

@@ -1,6 +1,6 @@
 // fga_bsub: back substitution over a chain of conditionals (docs/arithmetic-order.md,
-// "Back substitution"), keyframe j = N-1 down to 0, on one memory read port, one
-// multiply, one add and one divide.
+// "Back substitution"), keyframe j = N-1 down to 0, on two read ports of the Bayes-net
+// memory, two multiply-subtract pipes and one divide.
 //
 // Every term is one operation: a word read from the Bayes-net memory (T_kc or R_kc), a
 // multiply by the delta it belongs to, a subtraction from acc_k. The deltas form one
@@ -11,14 +11,17 @@
 //              and the zero-diagonal flag), then the R program acc_k -= R_kc * delta_c,
 //              k = c-1 down to 0. Its first read goes out one cycle before the quotient
 //              leaves the divide (the multiply takes it from the divide's output); the next
-//              divide takes acc from the add's output. Per column: 4 (multiply) + 6 (add)
-//              + 14 (divide).
+//              divide takes acc from the add's output. Per column: 3 (multiply) + 4 (add)
+//              + 12 (divide).
 //   T program  keyframe j-1's accumulators, formed while keyframe j is swept: acc_k = d_k
 //              (15 reads), then acc_k -= T_kc * delta_{j,c} for c = 14 down to 0 (as the
 //              deltas appear), k = 14 down to 0 within each c.
 // Two accumulator banks (keyframe parity) hold the swept keyframe's and the next one's.
-// The port goes to the R program, then the next divisor, then the T program. An R
-// product for row k waits until the T program has read row k's last T word, and a divide
+// Port A (bn_*) serves the R program, then the next divisor, and pipe 0 takes its
+// products; port B (tp_*) serves the T program and pipe 1 its products. So a keyframe
+// costs max(15 columns of 19 cycles, 240 T-program words, 120 R-program words) instead
+// of the 360 words of one port. An R product for row k waits until the T program has
+// read row k's last T word, and a divide
 // for column c waits for every term of acc_c: the order per accumulator is d, the T part
 // in decreasing c, the R part in decreasing c.
 //
@@ -38,9 +41,14 @@ module fga_bsub #(
   input  logic [KfBits-1:0]     keyframes_i,
   output logic                  busy_o,
   output logic                  done_o,
+  // Port A: the R program's words and the divisors
   output logic                  bn_re_o,
   output logic [BnAddrBits-1:0] bn_addr_o,
   input  logic [31:0]           bn_data_i,
+  // Port B: the T program's words (d and T)
+  output logic                  tp_re_o,
+  output logic [BnAddrBits-1:0] tp_addr_o,
+  input  logic [31:0]           tp_data_i,
   output logic                  dl_we_o,
   output logic [DlAddrBits-1:0] dl_addr_o,
   output logic [31:0]           dl_data_o,
@@ -133,11 +141,11 @@ module fga_bsub #(
   logic [3:0]            tp_k_q, tp_k_d;
   // Accumulators: {bank = keyframe parity, row} (row 15 unused).
   logic [31:0]           pend_q, pend_d;
-  // The word on bn_data_i.
-  logic                  rd_vld_q;
-  logic [1:0]            rd_kind_q;
-  logic                  rd_bank_q;
-  logic [3:0]            rd_k_q, rd_c_q;
+  // The words on bn_data_i (ra_*: an R word or a divisor) and tp_data_i (rb_*: d or T).
+  logic                  ra_vld_q, ra_diag_q, ra_bank_q;
+  logic [3:0]            ra_k_q, ra_c_q;
+  logic                  rb_vld_q, rb_d_q, rb_bank_q;
+  logic [3:0]            rb_k_q, rb_c_q;
   logic [4:0]            flags_q, flags_d;
   logic                  zdiag_q, zdiag_d;
   logic [31:0]           cyc_q, cyc_d, cycles_q, cycles_d;
@@ -154,67 +162,71 @@ module fga_bsub #(
   // ---------------------------------------------------------------------------
   // Units
   // ---------------------------------------------------------------------------
-  localparam int unsigned OpTagW  = 5;  // widths of the tags below (Yosys: no $bits of a type)
-  localparam int unsigned DivTagW = 5;
-  typedef struct packed {
-    logic       bank;
-    logic [3:0] k;
-  } op_tag_t;
+  localparam int unsigned DivTagW = 5;  // width of div_tag_t (Yosys: no $bits of a type)
   typedef struct packed {
     logic       zd;      // zero diagonal: result +0, flags dropped
     logic [3:0] c;
   } div_tag_t;
 
-  logic        mul_in_valid, mul_out_valid;
-  logic [31:0] mul_b, mul_result;
-  op_tag_t     mul_tag_in, mul_tag_out;
-  fga_pkg::fp_status_t mul_status;
+  // Pipe p (0: the R program's products, 1: the T program's): the word read times its
+  // delta, subtracted from its accumulator as it leaves the multiply. Tags {bank, k}.
+  logic [1:0]  mul_in_valid, mul_out_valid, add_out_valid;
+  logic [31:0] mul_a [2];
+  logic [31:0] mul_b [2];
+  logic [31:0] mul_result [2];
+  logic [31:0] add_result [2];
+  logic [4:0]  mul_tag_in [2];
+  logic [4:0]  mul_tag_out [2];
+  logic [4:0]  add_tag_out [2];
+  logic [4:0]  mul_flags [2];
+  logic [4:0]  add_flags [2];
 
-  logic        add_out_valid;
-  logic [31:0] add_a, add_result;
-  op_tag_t     add_tag_out;
-  fga_pkg::fp_status_t add_status;
+  for (genvar p = 0; p < 2; p++) begin : g_pipe
+    fga_pkg::fp_status_t mul_status, add_status;
+
+    fga_fp_mul #(
+      .Depth   (fga_pkg::QR_MUL_LAT),
+      .TagWidth(5)
+    ) u_mul (
+      .clk_i      (clk_i),
+      .rst_ni     (rst_ni),
+      .en_i       (1'b1),
+      .in_valid_i (mul_in_valid[p]),
+      .a_i        (mul_a[p]),
+      .b_i        (mul_b[p]),
+      .tag_i      (mul_tag_in[p]),
+      .out_valid_o(mul_out_valid[p]),
+      .result_o   (mul_result[p]),
+      .status_o   (mul_status),
+      .tag_o      (mul_tag_out[p])
+    );
+
+    fga_fp_add #(
+      .Depth   (fga_pkg::QR_ADD_LAT),
+      .TagWidth(5)
+    ) u_add (
+      .clk_i      (clk_i),
+      .rst_ni     (rst_ni),
+      .en_i       (1'b1),
+      .in_valid_i (mul_out_valid[p]),
+      .a_i        (acc_q[mul_tag_out[p]]),
+      .b_i        (mul_result[p]),
+      .sub_i      (1'b1),
+      .tag_i      (mul_tag_out[p]),
+      .out_valid_o(add_out_valid[p]),
+      .result_o   (add_result[p]),
+      .status_o   (add_status),
+      .tag_o      (add_tag_out[p])
+    );
+
+    assign mul_flags[p] = mul_status;
+    assign add_flags[p] = add_status;
+  end
 
   logic        div_in_valid, div_out_valid;
   logic [31:0] div_a, div_b, div_result, div_value;
   div_tag_t    div_tag_in, div_tag_out;
   fga_pkg::fp_status_t div_status;
-
-  fga_fp_mul #(
-    .Depth   (fga_pkg::QR_MUL_LAT),
-    .TagWidth(OpTagW)
-  ) u_mul (
-    .clk_i      (clk_i),
-    .rst_ni     (rst_ni),
-    .en_i       (1'b1),
-    .in_valid_i (mul_in_valid),
-    .a_i        (bn_data_i),
-    .b_i        (mul_b),
-    .tag_i      (mul_tag_in),
-    .out_valid_o(mul_out_valid),
-    .result_o   (mul_result),
-    .status_o   (mul_status),
-    .tag_o      (mul_tag_out)
-  );
-
-  // Every product is subtracted from its accumulator as it leaves the multiply.
-  fga_fp_add #(
-    .Depth   (fga_pkg::QR_ADD_LAT),
-    .TagWidth(OpTagW)
-  ) u_add (
-    .clk_i      (clk_i),
-    .rst_ni     (rst_ni),
-    .en_i       (1'b1),
-    .in_valid_i (mul_out_valid),
-    .a_i        (add_a),
-    .b_i        (mul_result),
-    .sub_i      (1'b1),
-    .tag_i      (mul_tag_out),
-    .out_valid_o(add_out_valid),
-    .result_o   (add_result),
-    .status_o   (add_status),
-    .tag_o      (add_tag_out)
-  );
 
   fga_fp_div #(
     .Depth   (fga_pkg::QR_DIV_LAT),
@@ -234,7 +246,6 @@ module fga_bsub #(
   );
 
   assign div_value = div_tag_out.zd ? fga_pkg::FP_POS_ZERO : div_result;
-  assign add_a     = acc_q[{mul_tag_out.bank, mul_tag_out.k}];
 
   // ---------------------------------------------------------------------------
   // Order: has the T program read every word of row `row` of the swept keyframe?
@@ -253,15 +264,21 @@ module fga_bsub #(
   endfunction
 
   // ---------------------------------------------------------------------------
-  // Memory reads: the R program, then the next divisor, then the T program
+  // Memory reads: port A the R program, then the next divisor; port B the T program
   // ---------------------------------------------------------------------------
-  logic       rd_en, rd_r, rd_diag, rd_tp, tp_ok, r_ok;
-  logic [1:0] rd_kind;
-  logic       rd_bank;
-  logic [3:0] rd_k, rd_c;
-  logic [8:0] rd_off;
-  logic       rd_last;
-  logic [BnAddrBits-1:0] rd_base;
+  // Offset in keyframe j's block of the word a read of `kind` names: row k, column c
+  // (R_kc, T_kc) or d_k.
+  function automatic logic [8:0] word_off(input logic [1:0] kind, input logic [3:0] k,
+                                          input logic [3:0] c, input logic last);
+    unique case (kind)
+      RdT:     word_off = row_base(k, 1'b0) + 9'd15 - {5'd0, k} + {5'd0, c};
+      RdD:     word_off = row_base(k, last) + (last ? 9'd15 : 9'd30) - {5'd0, k};
+      default: word_off = row_base(k, last) + {5'd0, c} - {5'd0, k};
+    endcase
+  endfunction
+
+  logic       rd_r, rd_diag, rd_tp, tp_ok, r_ok;
+  logic [3:0] ra_k;
 
   always_comb begin
     // R_kc * delta_c goes after row k's T part.
@@ -276,68 +293,50 @@ module fga_bsub #(
     endcase
     rd_r    = rp_act_q && r_ok && !pend_q[{j_q[0], rp_k_q}];
     rd_diag = !rd_r && rdiag_req_q;
-    rd_tp   = !rd_r && !rd_diag && tp_ok;
-    rd_en   = rd_r || rd_diag || rd_tp;
-    if (rd_r) begin
-      rd_kind = RdR;
-      rd_bank = j_q[0];
-      rd_k    = rp_k_q;
-      rd_c    = rp_c_q;
-      rd_last = last_q;
-      rd_base = bn_base_q;
-    end else if (rd_diag) begin
-      rd_kind = RdDiag;
-      rd_bank = j_q[0];
-      rd_k    = rdiag_col_q;
-      rd_c    = rdiag_col_q;
-      rd_last = last_q;
-      rd_base = bn_base_q;
-    end else begin
-      rd_kind = (tp_q == TpT) ? RdT : RdD;
-      rd_bank = tp_j_q[0];
-      rd_k    = tp_k_q;
-      rd_c    = tp_c_q;
-      rd_last = tp_last_q;
-      rd_base = tp_base_q;
-    end
-    unique case (rd_kind)
-      RdT:     rd_off = row_base(rd_k, 1'b0) + 9'd15 - {5'd0, rd_k} + {5'd0, rd_c};
-      RdD:     rd_off = row_base(rd_k, rd_last) + (rd_last ? 9'd15 : 9'd30) - {5'd0, rd_k};
-      default: rd_off = row_base(rd_k, rd_last) + {5'd0, rd_c} - {5'd0, rd_k};
-    endcase
+    rd_tp   = tp_ok;
+    ra_k    = rd_r ? rp_k_q : rdiag_col_q;
   end
 
-  assign bn_re_o   = rd_en;
-  assign bn_addr_o = rd_base + BnAddrBits'(rd_off);
+  assign bn_re_o   = rd_r || rd_diag;
+  assign bn_addr_o = bn_base_q + BnAddrBits'(word_off(rd_r ? RdR : RdDiag, ra_k,
+                                                      rd_r ? rp_c_q : rdiag_col_q, last_q));
+  assign tp_re_o   = rd_tp;
+  assign tp_addr_o = tp_base_q + BnAddrBits'(word_off((tp_q == TpT) ? RdT : RdD, tp_k_q,
+                                                      tp_c_q, tp_last_q));
 
   // ---------------------------------------------------------------------------
-  // Multiply: the word read times its delta. The first product of a sweep meets its
+  // Multiplies: the word read times its delta. The first product of a sweep meets its
   // quotient at the divide's output.
   // ---------------------------------------------------------------------------
   logic r_bypass;
   always_comb begin
-    r_bypass        = rd_kind_q == RdR && div_out_valid && div_tag_out.c == rd_c_q;
-    mul_in_valid    = rd_vld_q && (rd_kind_q == RdT || rd_kind_q == RdR);
-    mul_tag_in.bank = rd_bank_q;
-    mul_tag_in.k    = rd_k_q;
-    if (rd_kind_q == RdT && mut_stale) mul_b = fga_pkg::FP_POS_ZERO;
-    else if (r_bypass)                 mul_b = div_value;
-    else                               mul_b = dl_q[rd_c_q];
+    r_bypass        = ra_vld_q && !ra_diag_q && div_out_valid && div_tag_out.c == ra_c_q;
+    mul_in_valid[0] = ra_vld_q && !ra_diag_q;
+    mul_a[0]        = bn_data_i;
+    mul_b[0]        = r_bypass ? div_value : dl_q[ra_c_q];
+    mul_tag_in[0]   = {ra_bank_q, ra_k_q};
+    mul_in_valid[1] = rb_vld_q && !rb_d_q;
+    mul_a[1]        = tp_data_i;
+    mul_b[1]        = mut_stale ? fga_pkg::FP_POS_ZERO : dl_q[rb_c_q];
+    mul_tag_in[1]   = {rb_bank_q, rb_k_q};
   end
 
   // ---------------------------------------------------------------------------
-  // Divide: acc_c / R_cc once every term of acc_c is in; acc_c from the add's output when
+  // Divide: acc_c / R_cc once every term of acc_c is in; acc_c from an add's output when
   // it lands this cycle
   // ---------------------------------------------------------------------------
-  logic acc_land, acc_fin, div_ok;
+  logic [1:0] acc_land;
+  logic       acc_fin, div_ok;
   always_comb begin
-    acc_land = add_out_valid && add_tag_out.bank == j_q[0] && add_tag_out.k == c_q;
+    for (int p = 0; p < 2; p++)
+      acc_land[p] = add_out_valid[p] && add_tag_out[p] == {j_q[0], c_q};
     // Every term read: the T program's (d, T) and the R program's from column c + 1.
     acc_fin  = tp_past(c_q, tp_q, tp_j_q, tp_c_q, tp_k_q, j_q, last_q, tp_c_final) &&
-               !(rp_act_q && rp_k_q == c_q) && (!pend_q[{j_q[0], c_q}] || acc_land);
+               !(rp_act_q && rp_k_q == c_q) && (!pend_q[{j_q[0], c_q}] || acc_land != 2'b00);
     div_ok        = sw_q == SwDiv && acc_fin && rdiag_vld_q;
     div_in_valid  = div_ok;
-    div_a         = acc_land ? add_result : acc_q[{j_q[0], c_q}];
+    div_a         = acc_land[0] ? add_result[0] :
+                    acc_land[1] ? add_result[1] : acc_q[{j_q[0], c_q}];
     div_b         = rdiag_q;
     div_tag_in.zd = (rdiag_q[30:0] == 31'd0);
     div_tag_in.c  = c_q;
@@ -375,14 +374,17 @@ module fga_bsub #(
     done_d      = 1'b0;
 
     // Landings first, then starts: an operation that starts sets its accumulator pending.
-    if (rd_vld_q && rd_kind_q == RdD) pend_d[{rd_bank_q, rd_k_q}] = 1'b0;
-    if (rd_vld_q && rd_kind_q == RdDiag) rdiag_vld_d = 1'b1;
-    if (add_out_valid) pend_d[{add_tag_out.bank, add_tag_out.k}] = 1'b0;
-    if (mul_out_valid) flags_d = flags_d | mul_status;
-    if (add_out_valid) flags_d = flags_d | add_status;
+    if (rb_vld_q && rb_d_q) pend_d[{rb_bank_q, rb_k_q}] = 1'b0;
+    if (ra_vld_q && ra_diag_q) rdiag_vld_d = 1'b1;
+    for (int p = 0; p < 2; p++) begin
+      if (add_out_valid[p]) pend_d[add_tag_out[p]] = 1'b0;
+      if (mul_out_valid[p]) flags_d = flags_d | mul_flags[p];
+      if (add_out_valid[p]) flags_d = flags_d | add_flags[p];
+    end
     if (div_out_valid && !div_tag_out.zd) flags_d = flags_d | div_status;
     if (div_out_valid) prod_d[div_tag_out.c] = 1'b1;
-    if (rd_en && rd_kind != RdDiag) pend_d[{rd_bank, rd_k}] = 1'b1;
+    if (rd_r) pend_d[{j_q[0], rp_k_q}] = 1'b1;
+    if (rd_tp) pend_d[{tp_j_q[0], tp_k_q}] = 1'b1;
 
     // Reads.
     if (rd_r) begin
@@ -459,8 +461,10 @@ module fga_bsub #(
         end
       end
       SwWait: begin
-        wait_d = wait_q - 4'd1;
-        if (wait_q == 4'd0) begin
+        // And until the previous column's R program has read its last word (it may have
+        // waited for the T program).
+        if (wait_q != 4'd0) wait_d = wait_q - 4'd1;
+        else if (!rp_act_q) begin
           rp_act_d = 1'b1;
           rp_c_d   = c_q;
           rp_k_d   = c_q - 4'd1;
@@ -521,11 +525,16 @@ module fga_bsub #(
       tp_c_q      <= '0;
       tp_k_q      <= '0;
       pend_q      <= '0;
-      rd_vld_q    <= 1'b0;
-      rd_kind_q   <= '0;
-      rd_bank_q   <= 1'b0;
-      rd_k_q      <= '0;
-      rd_c_q      <= '0;
+      ra_vld_q    <= 1'b0;
+      ra_diag_q   <= 1'b0;
+      ra_bank_q   <= 1'b0;
+      ra_k_q      <= '0;
+      ra_c_q      <= '0;
+      rb_vld_q    <= 1'b0;
+      rb_d_q      <= 1'b0;
+      rb_bank_q   <= 1'b0;
+      rb_k_q      <= '0;
+      rb_c_q      <= '0;
       flags_q     <= '0;
       zdiag_q     <= 1'b0;
       cyc_q       <= '0;
@@ -555,11 +564,16 @@ module fga_bsub #(
       tp_c_q      <= tp_c_d;
       tp_k_q      <= tp_k_d;
       pend_q      <= pend_d;
-      rd_vld_q    <= rd_en;
-      rd_kind_q   <= rd_kind;
-      rd_bank_q   <= rd_bank;
-      rd_k_q      <= rd_k;
-      rd_c_q      <= rd_c;
+      ra_vld_q    <= rd_r || rd_diag;
+      ra_diag_q   <= !rd_r;
+      ra_bank_q   <= j_q[0];
+      ra_k_q      <= ra_k;
+      ra_c_q      <= rd_r ? rp_c_q : rdiag_col_q;
+      rb_vld_q    <= rd_tp;
+      rb_d_q      <= tp_q != TpT;
+      rb_bank_q   <= tp_j_q[0];
+      rb_k_q      <= tp_k_q;
+      rb_c_q      <= tp_c_q;
       flags_q     <= flags_d;
       zdiag_q     <= zdiag_d;
       cyc_q       <= cyc_d;
@@ -572,9 +586,9 @@ module fga_bsub #(
 
   // Wide datapath registers: not reset (the benches start them random).
   always_ff @(posedge clk_i) begin
-    if (rd_vld_q && rd_kind_q == RdD) acc_q[{rd_bank_q, rd_k_q}] <= bn_data_i;
-    if (rd_vld_q && rd_kind_q == RdDiag) rdiag_q <= bn_data_i;
-    if (add_out_valid) acc_q[{add_tag_out.bank, add_tag_out.k}] <= add_result;
+    if (rb_vld_q && rb_d_q) acc_q[{rb_bank_q, rb_k_q}] <= tp_data_i;
+    if (ra_vld_q && ra_diag_q) rdiag_q <= bn_data_i;
+    for (int p = 0; p < 2; p++) if (add_out_valid[p]) acc_q[add_tag_out[p]] <= add_result[p];
     if (div_out_valid) dl_q[div_tag_out.c] <= div_value;
     dl_data_q <= div_value;
   end
@@ -595,20 +609,23 @@ module fga_bsub #(
     if (!rst_ni) begin
     end else begin
       // One operation at a time writes an accumulator, from its read to its landing.
-      if (rd_en && rd_kind != RdDiag) assert (!pend_q[{rd_bank, rd_k}]);
-      if (mul_out_valid) assert (pend_q[{mul_tag_out.bank, mul_tag_out.k}]);
-      // A d word and a sum never land on one accumulator together.
-      assert (!(rd_vld_q && rd_kind_q == RdD && add_out_valid &&
-                add_tag_out.bank == rd_bank_q && add_tag_out.k == rd_k_q));
+      if (rd_r) assert (!pend_q[{j_q[0], rp_k_q}]);
+      if (rd_tp) assert (!pend_q[{tp_j_q[0], tp_k_q}]);
+      if (rd_r && rd_tp) assert ({j_q[0], rp_k_q} != {tp_j_q[0], tp_k_q});
+      for (int p = 0; p < 2; p++) if (mul_out_valid[p]) assert (pend_q[mul_tag_out[p]]);
+      // Two words never land on one accumulator together.
+      if (add_out_valid == 2'b11) assert (add_tag_out[0] != add_tag_out[1]);
+      for (int p = 0; p < 2; p++)
+        if (rb_vld_q && rb_d_q && add_out_valid[p]) assert (add_tag_out[p] != {rb_bank_q, rb_k_q});
       // The T program writes the next keyframe's bank, the R program the swept one's.
       if (rd_tp && tp_j_q != j_q) assert (tp_j_q[0] != j_q[0]);
       // Only the first product of a column can meet its quotient at the divide's output;
       // the later ones find it in dl_q.
-      if (mul_in_valid && r_bypass) assert (rd_k_q == rd_c_q - 4'd1);
+      if (r_bypass) assert (ra_k_q == ra_c_q - 4'd1);
       // A column's R program ends before the next one starts.
       if (sw_q == SwWait && wait_q == 4'd0) assert (!rp_act_q);
       // The divisor is read before it is needed and not overwritten before the divide.
-      if (rd_vld_q && rd_kind_q == RdDiag) assert (!rdiag_vld_q);
+      if (ra_vld_q && ra_diag_q) assert (!rdiag_vld_q);
       // The divide result lands where the control expects it.
       if (div_out_valid && sw_q == SwEnd) assert (div_tag_out.c == 4'd0);
     end

@@ -13,7 +13,7 @@
 // no second adder or negation. Subnormal results of an addition are always exact; they
 // leave normalization with an exponent below 1 and fga_fp_round_prep shifts them back.
 module fga_fp_add #(
-  parameter int unsigned Depth    = 6,  // register stages = latency in cycles, 1 .. 6
+  parameter int unsigned Depth    = 4,  // register stages = latency in cycles, 1 .. 6
   parameter int unsigned TagWidth = 1
 ) (
   input  logic                clk_i,
@@ -36,12 +36,15 @@ module fga_fp_add #(
   // Priority of each cut (cut k holds a register when k < Depth), in datapath order:
   // decode | align | add | normalize | round decision | round apply | output.
   localparam int unsigned NUM_CUTS   = 6;
+  // Longest path between registers (Yosys, xc7): 13 logic levels at the default Depth of 4,
+  // 11 at 5, 8 at 6. Of the ten ways to place four cuts, {OUT, SUM, NORM, ALIGN} (or DEC
+  // for ALIGN) is the shortest; the previous order's {OUT, SUM, PREP, ALIGN} had 16.
   localparam int unsigned CUT_DEC    = 5;  // after decode and the operand swap
   localparam int unsigned CUT_ALIGN  = 3;  // after the alignment shift
   localparam int unsigned CUT_SUM    = 1;  // after the adder: keeps the carry chain and the
                                            // normalize shift in different stages
-  localparam int unsigned CUT_NORM   = 4;  // after the normalize shift
-  localparam int unsigned CUT_PREP   = 2;  // after the rounding decision (before the +1 ulp)
+  localparam int unsigned CUT_NORM   = 2;  // after the normalize shift
+  localparam int unsigned CUT_PREP   = 4;  // after the rounding decision (before the +1 ulp)
   localparam int unsigned CUT_OUT    = 0;  // result register: outputs leave flip-flops
 
   // No %m: Verilator 5.006 rejects it at elaboration and drops the message; it names the

@@ -31,9 +31,10 @@
 //                one every five sub-steps (two and a half steps)
 //   cut 14:      between the leading-zero counts and the normalizing shifts
 //   cuts 15..54: after every other sub-step, in order
-// The default Depth of 14 takes cuts 0..13: latency 14 cycles, initiation interval 1.
+// The default Depth of 12 takes cuts 0..11: latency 12 cycles, initiation interval 1; its
+// longest path between registers is 12 logic levels (Yosys, xc7; 9 at Depth 14).
 module fga_fp_div #(
-  parameter int unsigned Depth    = 14,
+  parameter int unsigned Depth    = 12,
   parameter int unsigned TagWidth = 1
 ) (
   input  logic                clk_i,

@@ -3,12 +3,14 @@
 // Cut points (filled by Depth in this priority order, see fga_pkg::cut_present):
 //   cut 0: after the 24x24 product (the DSP48E1 pair's output register)
 //   cut 1: after rounding (the unit's output register)
-//   cut 2: after the rounding decision, before the 31-bit increment
-//   cut 3: after input normalization (the DSP48E1 input registers)
+//   cut 2: after input normalization (the DSP48E1 input registers)
+//   cut 3: after the rounding decision, before the 31-bit increment
+// At the default Depth of 3 the longest path between registers is 11 logic levels (Yosys,
+// xc7; 8 at Depth 4, 14 at Depth 3 with cut 3 before cut 2).
 // A subnormal input is normalized before the multiplier, so the product's leading
 // one is at bit 47 or 46 and only a one-bit normalization follows.
 module fga_fp_mul #(
-  parameter int unsigned Depth    = 4,
+  parameter int unsigned Depth    = 3,
   parameter int unsigned TagWidth = 1
 ) (
   input  logic                clk_i,
@@ -99,7 +101,7 @@ module fga_fp_mul #(
     sa_d.tag = tag_i;
   end
 
-  fga_pipe_stage #(.Width($bits(sa_d)), .Present(fga_pkg::cut_present(Depth, 3))) u_cut3 (
+  fga_pipe_stage #(.Width($bits(sa_d)), .Present(fga_pkg::cut_present(Depth, 2))) u_cut2 (
     .clk_i(clk_i), .rst_ni(rst_ni), .en_i(en_i),
     .valid_i(in_valid_i), .data_i(sa_d), .valid_o(sa_valid), .data_o(sa_q)
   );
@@ -195,7 +197,7 @@ module fga_fp_mul #(
     sc_d.tag     = sb_q.tag;
   end
 
-  fga_pipe_stage #(.Width($bits(sc_d)), .Present(fga_pkg::cut_present(Depth, 2))) u_cut2 (
+  fga_pipe_stage #(.Width($bits(sc_d)), .Present(fga_pkg::cut_present(Depth, 3))) u_cut3 (
     .clk_i(clk_i), .rst_ni(rst_ni), .en_i(en_i),
     .valid_i(sb_valid), .data_i(sc_d), .valid_o(sc_valid), .data_o(sc_q)
   );

@@ -26,12 +26,13 @@
 //   cuts 5..6: after digits 7 and 19
 //   cuts 7..10: after digits 5, 11, 17, 23
 //   cuts 11..14: after digits 3, 9, 15, 21
-// At the default Depth of 15 every cut holds a register: normalization with the first
-// digit, twelve stages of two digits, the remainder test with the rounding decision,
-// and the increment with the special values. The operand is not registered on entry;
-// the result leaves from the output register.
+// At Depth 15 every cut holds a register: normalization with the first digit, twelve
+// stages of two digits, the remainder test with the rounding decision, and the increment
+// with the special values. The default Depth of 12 drops cuts 12..14 (after digits 9, 15
+// and 21): its longest path between registers is 10 logic levels (Yosys, xc7; 7 at 15).
+// The operand is not registered on entry; the result leaves from the output register.
 module fga_fp_sqrt #(
-  parameter int unsigned Depth    = 15,
+  parameter int unsigned Depth    = 12,
   parameter int unsigned TagWidth = 1
 ) (
   input  logic                clk_i,

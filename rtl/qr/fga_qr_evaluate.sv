@@ -67,6 +67,11 @@ module fga_qr_evaluate #(
   localparam logic [3:0] ReadyDot  = 4'(fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT);
   localparam logic [3:0] ReadyTree = 4'(fga_pkg::QR_ADD_LAT);
   localparam int unsigned MulSlack = fga_pkg::QR_MUL_LAT;
+  // A multiply's result leaves with that of an add issued ResGap cycles before it.
+  localparam int unsigned ResGap   = fga_pkg::QR_ADD_LAT - fga_pkg::QR_MUL_LAT;
+  if (fga_pkg::QR_ADD_LAT <= fga_pkg::QR_MUL_LAT) begin : g_lat_check
+    $error("fga_qr_evaluate: the scalar schedule needs QR_ADD_LAT > QR_MUL_LAT");
+  end
 
   typedef enum logic [3:0] {
     EIdle, EInit, EDot, ETree, EWaitS, ECheck, ESqrt, ESqrtWait, EV0, EMulP, EWaitP, EQ, EWaitQ,
@@ -102,8 +107,8 @@ module fga_qr_evaluate #(
   logic [31:0] q_q [Threads];
   logic [31:0] beta_q [Threads];
   logic [4:0]  unit_flags_q [Threads];  // square root and divide (no package struct in an array)
-  logic [MulSlack-1:0] addhist_q, addhist_d;       // a multiply-add issued 1..4 cycles ago
-  logic [1:0]          reshist_q, reshist_d;       // a scalar add issued 1..2 cycles ago
+  logic [MulSlack-1:0] addhist_q, addhist_d;       // a multiply-add issued 1..M cycles ago
+  logic [ResGap-1:0]   reshist_q, reshist_d;       // a scalar add issued 1..ResGap cycles ago
   logic [Threads-1:0]  v0_pend_q, v0_pend_d;       // v_0 known, not yet in the v buffer
   logic [Threads-1:0]  v0_in_q, v0_in_d;           // v_0 in the v buffer
 
@@ -188,10 +193,10 @@ module fga_qr_evaluate #(
           can[t] = !addhist_q[MulSlack-1];
         end
         EMulP: begin
-          // Its result would leave with that of an add issued two cycles before.
+          // Its result would leave with that of an add issued ResGap cycles before.
           op[t]  = fga_pkg::LaneMul;
           rid[t] = IdP;
-          can[t] = !reshist_q[1];
+          can[t] = !reshist_q[ResGap-1];
         end
         EQ: begin
           op[t]  = fga_pkg::LaneAdd;
@@ -243,7 +248,7 @@ module fga_qr_evaluate #(
 
   always_comb begin
     addhist_d = {addhist_q[MulSlack-2:0], go && op[who] == fga_pkg::LaneDot};
-    reshist_d = {reshist_q[0], go && op[who] == fga_pkg::LaneAdd};
+    reshist_d = ResGap'({reshist_q, go && op[who] == fga_pkg::LaneAdd});
     v0_pend_d = v0_pend_q;
     v0_in_d   = v0_in_q;
     if (v0_go) begin
@@ -427,7 +432,7 @@ module fga_qr_evaluate #(
     .idle_o     (lane_idle)
   );
 
-  fga_fp_sqrt #(.TagWidth(TBits)) u_sqrt (
+  fga_fp_sqrt #(.Depth(fga_pkg::QR_SQRT_LAT), .TagWidth(TBits)) u_sqrt (
     .clk_i      (clk_i),
     .rst_ni     (rst_ni),
     .en_i       (1'b1),
@@ -440,7 +445,7 @@ module fga_qr_evaluate #(
     .tag_o      (sqrt_tag)
   );
 
-  fga_fp_div #(.TagWidth(TBits)) u_div (
+  fga_fp_div #(.Depth(fga_pkg::QR_DIV_LAT), .TagWidth(TBits)) u_div (
     .clk_i      (clk_i),
     .rst_ni     (rst_ni),
     .en_i       (1'b1),

@@ -21,7 +21,7 @@
 // can go, else from the older thread, else from the younger: one job's reduction and
 // waits are the other job's issue cycles. Every operation waits for its operands
 // (per-partial ready counters) and a tree add, which enters the adder directly, for an
-// adder slot not taken by a multiply issued 4 cycles before.
+// adder slot not taken by a multiply issued QR_MUL_LAT cycles before.
 //
 // Entries outside a column's pattern are structural zeros (rd_present_i, read with the
 // data): read as +0, and a D-phase term there is absent. Decisions go through one issue register; the banks and the v
@@ -76,9 +76,10 @@ module fga_qr_update #(
   // Ready counters: a value v set by a decision in cycle X reaches 0 in cycle X + 1 + v,
   // the first cycle in which a decision may read the result at the lane input (one
   // cycle after the decision). A partial written through the multiply (D phase, decided
-  // at X) lands at the end of X + 11: v = 10; at the adder input, 4 cycles after the
-  // lane input, a D-phase term may follow at v <= 4. A tree add lands at X + 7: v = 6.
-  // The scale lands at X + 5: v = 4. The last bank write lands at the end of X + 11.
+  // at X) lands at the end of X + 1 + M + A (M, A: the multiply and add latencies, 3 and 4):
+  // v = M + A; at the adder input, M cycles after the lane input, a D-phase term may follow
+  // at v <= M. A tree add lands at X + 1 + A: v = A. The scale lands at X + 1 + M: v = M.
+  // The last bank write lands at the end of X + 1 + M + A.
   localparam logic [3:0] ReadyDot  = 4'(fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT);
   localparam logic [3:0] ReadyTree = 4'(fga_pkg::QR_ADD_LAT);
   localparam logic [3:0] ReadyMul  = 4'(fga_pkg::QR_MUL_LAT);
@@ -110,7 +111,7 @@ module fga_qr_update #(
   logic [3:0]               wait_q [2];     // TDrain: cycles until the last write lands
   logic [3:0]               wait_d [2];
   logic                     older_q, older_d;  // the thread that took its job first
-  logic [MulSlack-1:0]      addhist_q, addhist_d;  // a multiply-add issued 1..4 cycles ago
+  logic [MulSlack-1:0]      addhist_q, addhist_d;  // a multiply-add issued 1..M cycles ago
 
   logic       take;
   logic       take_thread;

@@ -239,13 +239,13 @@ module fga_chain #(
   );
 
   logic                  bs_start, bs_busy, bs_done, bs_zero_diag;
-  logic                  bs_bn_re;
-  logic [BnAddrBits-1:0] bs_bn_addr;
+  logic                  bs_bn_re, bs_tp_re;
+  logic [BnAddrBits-1:0] bs_bn_addr, bs_tp_addr;
   logic                  dl_we;
   logic [DlAddrBits-1:0] dl_waddr;
   logic [31:0]           dl_wdata;
   logic [4:0]            bs_flags;
-  logic [31:0]           bn_rdata;
+  logic [31:0]           bn_rdata, tp_rdata;
 
   fga_bsub #(
     .MaxKeyframes(MaxKeyframes),
@@ -262,6 +262,9 @@ module fga_chain #(
     .bn_re_o    (bs_bn_re),
     .bn_addr_o  (bs_bn_addr),
     .bn_data_i  (bn_rdata),
+    .tp_re_o    (bs_tp_re),
+    .tp_addr_o  (bs_tp_addr),
+    .tp_data_i  (tp_rdata),
     .dl_we_o    (dl_we),
     .dl_addr_o  (dl_waddr),
     .dl_data_o  (dl_wdata),
@@ -312,20 +315,25 @@ module fga_chain #(
   assign ou_error = ld_error;
 
   // ---------------------------------------------------------------------------
-  // Memories: Bayes net (collector writes, back substitution or output reads), delta
-  // (back substitution writes, output reads).
+  // Memories: Bayes net (port A: collector writes, back substitution's R program or the
+  // output reads; port B: back substitution's T program), delta (back substitution
+  // writes, output reads). The collector is done before either reader starts, so port A
+  // is one read-write port on one address (two ports of each block RAM).
   // ---------------------------------------------------------------------------
   logic [31:0] bn_mem [BnWords];
   logic [31:0] dl_mem [DlWords];
   logic        bn_re;
-  logic [BnAddrBits-1:0] bn_raddr;
+  logic [BnAddrBits-1:0] bn_addr;
 
-  assign bn_re    = bs_busy ? bs_bn_re : ou_bn_re;
-  assign bn_raddr = bs_busy ? bs_bn_addr : ou_bn_addr;
+  assign bn_re   = bs_busy ? bs_bn_re : ou_bn_re;
+  assign bn_addr = bn_we ? bn_waddr : bs_busy ? bs_bn_addr : ou_bn_addr;
 
   always_ff @(posedge clk_i) begin
-    if (bn_we) bn_mem[bn_waddr] <= bn_wdata;
-    if (bn_re) bn_rdata <= bn_mem[bn_raddr];
+    if (bn_we) bn_mem[bn_addr] <= bn_wdata;
+    if (bn_re) bn_rdata <= bn_mem[bn_addr];
+  end
+  always_ff @(posedge clk_i) begin
+    if (bs_tp_re) tp_rdata <= bn_mem[bs_tp_addr];
   end
   always_ff @(posedge clk_i) begin
     if (dl_we) dl_mem[dl_waddr] <= dl_wdata;
@@ -451,11 +459,13 @@ module fga_chain #(
   assign cyc_total_o = cyc_total_q;
 
 `ifndef YOSYS
-  // The engine never rejects an assembled block; the Bayes-net memory has one reader.
+  // The engine never rejects an assembled block; the Bayes-net memory's port A has one
+  // reader, and no reader while the collector writes.
   always_ff @(posedge clk_i) begin
     if (rst_ni) begin
       assert (!co_engine_error);
       assert (!(bs_busy && ou_busy && ou_bn_re));
+      assert (!(bn_we && (bn_re || bs_tp_re)));
     end
   end
 `endif

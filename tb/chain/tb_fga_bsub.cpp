@@ -3,8 +3,8 @@
 // sticky IEEE flags and the zero-diagonal flag; random, LIO, zero-diagonal, non-finite
 // and subnormal conditionals, the two mutants, back-to-back runs and a reset mid-run.
 //
-// Layers: BnMemory (the Bayes-net memory, 1-cycle synchronous read: the driver of
-// bn_data_i), DeltaMonitor (the delta write port; never drives), Scoreboard (the
+// Layers: BnMemory (the Bayes-net memory, two 1-cycle synchronous read ports: the driver
+// of bn_data_i and tp_data_i), DeltaMonitor (the delta write port; never drives), Scoreboard (the
 // model's prediction and the comparison), BsubRun (start, idle start pulses while
 // busy, watchdog).
 #include <gtest/gtest.h>
@@ -87,22 +87,20 @@ class BnMemory {
       }
     }
   }
-  // The driver: called after each rising edge with what the engine asked for in the
-  // cycle that ended; garbage when it asked for nothing (must not be used).
-  void drive(Vfga_bsub& top, bool re, std::uint32_t addr) {
-    if (re) {
-      if (addr >= words_.size()) {
-        ++bad_addresses_;
-        top.bn_data_i = 0xDEADBEEFu;
-      } else {
-        top.bn_data_i = words_[addr];
-      }
-      ++reads_;
-    } else {
-      top.bn_data_i = static_cast<std::uint32_t>(rng_());
+  // The driver of one port (0: A, bn_*; 1: B, tp_*): called after each rising edge with
+  // what the engine asked for in the cycle that ended; garbage when it asked for nothing
+  // (must not be used).
+  std::uint32_t read(int port, bool re, std::uint32_t addr) {
+    if (!re) return static_cast<std::uint32_t>(rng_());
+    ++reads_[port];
+    if (addr >= words_.size()) {
+      ++bad_addresses_;
+      return 0xDEADBEEFu;
     }
+    return words_[addr];
   }
-  long reads_ = 0;
+  void clearCounts() { reads_[0] = reads_[1] = bad_addresses_ = 0; }
+  long reads_[2] = {0, 0};
   long bad_addresses_ = 0;
 
  private:
@@ -163,6 +161,8 @@ struct RunResult {
   std::uint64_t cycles = 0;    // bench-measured, start cycle to done cycle
   std::uint32_t cycles_o = 0;
   unsigned flags_o = 0;
+  long reads[2] = {0, 0};      // words read on ports A and B
+  long bad_addresses = 0;      // reads outside the memory
   std::string first_mismatch;
 };
 
@@ -203,6 +203,7 @@ class BsubBench {
     t.start_i = 0;
     t.keyframes_i = 0;
     t.bn_data_i = 0;
+    t.tp_data_i = 0;
   }
   Sim& sim() { return *sim_; }
   BnMemory& memory() { return mem_; }
@@ -212,11 +213,12 @@ class BsubBench {
     Vfga_bsub& t = sim_->top();
     sim_->evalLow();
     mon_.sample(t, n_);
-    const bool re = t.bn_re_o;
-    const std::uint32_t addr = t.bn_addr_o;
+    const bool re_a = t.bn_re_o, re_b = t.tp_re_o;
+    const std::uint32_t addr_a = t.bn_addr_o, addr_b = t.tp_addr_o;
     done_seen_ = t.done_o;
     sim_->edge();
-    mem_.drive(t, re, addr);
+    t.bn_data_i = mem_.read(0, re_a, addr_a);
+    t.tp_data_i = mem_.read(1, re_b, addr_b);
   }
 
   // Loads the conditionals, starts, runs to done_o (or the watchdog); compares.
@@ -225,6 +227,7 @@ class BsubBench {
     Vfga_bsub& t = sim_->top();
     n_ = int(c.size());
     mem_.load(c);
+    mem_.clearCounts();
     mon_.clear();
     const Prediction p = predict(c);
     // Random idle before the start.
@@ -259,6 +262,9 @@ class BsubBench {
     r = compare(p, mon_, t, n_);
     r.cycles = sim_->cycles() - 1 - start;
     r.cycles_o = t.cycles_o;
+    r.reads[0] = mem_.reads_[0];
+    r.reads[1] = mem_.reads_[1];
+    r.bad_addresses = mem_.bad_addresses_;
     if (r.mismatches) sim_->flushTrace();
     return r;
   }
@@ -292,6 +298,13 @@ void expectCorrect(const RunResult& r, int n) {
   EXPECT_TRUE(r.flags_ok) << "flags_o";
   EXPECT_TRUE(r.zero_diag_ok) << "zero_diag_o";
   EXPECT_EQ(std::uint64_t(r.cycles_o), r.cycles) << "cycles_o against the bench's count";
+  // Every word once: port A the R program's 105 and the 15 divisors of every keyframe,
+  // port B the 225 T words and 15 d words of every keyframe (15 d words of the last).
+  EXPECT_EQ(r.bad_addresses, 0) << "reads outside the Bayes-net memory";
+  if (n > 0) {
+    EXPECT_EQ(r.reads[0], 120L * n) << "port A reads";
+    EXPECT_EQ(r.reads[1], 240L * (n - 1) + 15) << "port B reads";
+  }
 }
 
 // ---------------------------------------------------------------------------- stimulus
@@ -442,7 +455,8 @@ TEST(ChainBsub, BackToBack) {
 
 TEST(ChainBsub, ResetMidRun) {
   BsubBench b(testSeed(70));
-  const RunResult aborted = b.run(randomConditionals(5, testSeed(71)), 1500);
+  // About half of the five keyframes' 1,430 cycles.
+  const RunResult aborted = b.run(randomConditionals(5, testSeed(71)), 700);
   EXPECT_FALSE(aborted.watchdog);
   EXPECT_TRUE(b.sim().top().busy_o) << "the run should still be busy when reset";
   b.sim().reset([](Vfga_bsub& t) { BsubBench::idle(t); }, 3);
