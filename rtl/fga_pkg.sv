@@ -58,7 +58,7 @@ package fga_pkg;
   localparam int unsigned MUT_SUBNORM_EXP     = 4;  // subnormal output shifted one too few
   localparam int unsigned MUT_COUNT           = 5;
   // QR engine mutants (rtl/qr/).
-  localparam int unsigned MUT_QR_SWAP_PAIR    = 20;  // tree level 2 pairs (P01, P45), (P23, P67)
+  localparam int unsigned MUT_QR_SWAP_PAIR    = 20;  // tree with partials 1 and 2 exchanged
   localparam int unsigned MUT_QR_LATE         = 21;  // pivot evaluated before its last update
   localparam int unsigned MUT_QR_TAG          = 22;  // output header carries another context's tag
   localparam int unsigned MUT_QR_EARLY_ROW    = 23;  // pivot row's term before v_0 is published
@@ -71,8 +71,12 @@ package fga_pkg;
   // ---------------------------------------------------------------------------
   // QR engine
   // ---------------------------------------------------------------------------
-  // Reduction width K of every dot product and sum of squares (docs/arithmetic-order.md).
-  localparam int unsigned QR_K         = 8;
+  // Reduction width K of every dot product and sum of squares (docs/arithmetic-order.md):
+  // 2, 4 or 8. K = 4 is the least at which a row a cycle never waits for its partial (a
+  // D-phase term may follow the one before on its partial QR_ADD_LAT cycles later) and
+  // gives a two-level tree.
+  localparam int unsigned QR_K         = 4;
+  localparam int unsigned QR_KBITS     = $clog2(QR_K);  // partial index width
   localparam int unsigned QR_ROW_BITS  = 6;   // row index; MaxRows <= 64
   localparam int unsigned QR_COL_BITS  = 6;   // column index and count; MaxCols <= 32
   localparam logic [31:0] FP_NEG_ZERO  = 32'h8000_0000;  // x + (-0) = x for every x, no flag
@@ -103,20 +107,29 @@ package fga_pkg;
     LaneUpd  = 3'd6   // write row: b - t * a (t: the lane's scale register)
   } lane_op_e;
 
-  // Step 0..6 of the reduction tree (docs/arithmetic-order.md): {a, b} for P_a := P_a + P_b,
-  // in the order (0,1) (2,3) (4,5) (6,7) (0,2) (4,6) (0,4). With swap (the mutant
-  // MUT_QR_SWAP_PAIR) level 2 pairs (0,4) (2,6) and level 3 adds (0,2).
-  function automatic logic [5:0] tree_step(input logic [2:0] step, input logic swap);
-    logic [2:0] a, b;
-    unique case (step)
-      3'd0: begin a = 3'd0; b = 3'd1; end
-      3'd1: begin a = 3'd2; b = 3'd3; end
-      3'd2: begin a = 3'd4; b = 3'd5; end
-      3'd3: begin a = 3'd6; b = 3'd7; end
-      3'd4: begin a = 3'd0; b = swap ? 3'd4 : 3'd2; end
-      3'd5: begin a = swap ? 3'd2 : 3'd4; b = 3'd6; end
-      default: begin a = 3'd0; b = swap ? 3'd2 : 3'd4; end
-    endcase
+  // Step 0 .. QR_K - 2 of the reduction tree (docs/arithmetic-order.md): {a, b} for
+  // P_a := P_a + P_b, level by level, neighbours first: for K = 4 (0,1) (2,3) (0,2); for
+  // K = 8 (0,1) (2,3) (4,5) (6,7) (0,2) (4,6) (0,4). With swap (the mutant
+  // MUT_QR_SWAP_PAIR) partials 1 and 2 trade places in every pair.
+  function automatic logic [2*QR_KBITS-1:0] tree_step(input logic [2:0] step, input logic swap);
+    logic [QR_KBITS-1:0] a, b;
+    logic [31:0] i, first;
+    a     = '0;
+    b     = '0;
+    first = 32'd0;
+    for (int l = 0; l < QR_KBITS; l++) begin
+      // Level l: QR_K >> (l + 1) adds; its add i is (i << (l + 1), (i << (l + 1)) + (1 << l)).
+      i = 32'(step) - first;
+      if (32'(step) >= first && i < 32'(QR_K >> (l + 1))) begin
+        a = QR_KBITS'(i << (l + 1));
+        b = QR_KBITS'((i << (l + 1)) + (32'd1 << l));
+      end
+      first = first + 32'(QR_K >> (l + 1));
+    end
+    if (swap) begin
+      if (a == QR_KBITS'(1)) a = QR_KBITS'(2); else if (a == QR_KBITS'(2)) a = QR_KBITS'(1);
+      if (b == QR_KBITS'(1)) b = QR_KBITS'(2); else if (b == QR_KBITS'(2)) b = QR_KBITS'(1);
+    end
     tree_step = {a, b};
   endfunction
 

@@ -282,7 +282,7 @@ std::vector<AxisWord> writeResultStream(const Fp32Solution& sol, bool debug) {
 
 Fp32Order acceleratorOrder() {
   Fp32Order order;
-  order.reduction_width = 8;
+  order.reduction_width = 4;  // fga_pkg::QR_K
   order.skip_structural_zeros = true;
   return order;
 }

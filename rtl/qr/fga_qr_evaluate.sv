@@ -5,7 +5,7 @@
 // (docs/arithmetic-order.md, "Householder elimination of one block"):
 //   read the rows of S (k and the rows below k that may be non-zero) through the
 //   engine's shared read port, copying each into the v buffer, and form
-//   s = sumsq(x) with the thread's 8 partials and the tree
+//   s = sumsq(x) with the thread's K = QR_K partials and the tree
 //   s == +-0: publish a null reflection (rank-deficient column, R_kk = x_0)
 //   else: announce the reflection (S is known and the v buffer holds x, so the Update
 //         units may form the dot products' rows below k); root = sqrt(s);
@@ -67,6 +67,11 @@ module fga_qr_evaluate #(
   localparam logic [3:0] ReadyDot  = 4'(fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT);
   localparam logic [3:0] ReadyTree = 4'(fga_pkg::QR_ADD_LAT);
   localparam int unsigned MulSlack = fga_pkg::QR_MUL_LAT;
+  // A D-phase term's add may read its partial in the cycle the partial's last add lands
+  // (the lane forwards it), QR_MUL_LAT + 1 cycles after a decision; so may a tree add.
+  localparam logic [3:0] ReadyAdd  = 4'(fga_pkg::QR_MUL_LAT + 1);
+  localparam int unsigned K        = fga_pkg::QR_K;
+  localparam int unsigned KBits    = fga_pkg::QR_KBITS;
   // A multiply's result leaves with that of an add issued ResGap cycles before it.
   localparam int unsigned ResGap   = fga_pkg::QR_ADD_LAT - fga_pkg::QR_MUL_LAT;
   if (fga_pkg::QR_ADD_LAT <= fga_pkg::QR_MUL_LAT) begin : g_lat_check
@@ -97,8 +102,8 @@ module fga_qr_evaluate #(
   logic [63:0] rem_d [Threads];
   logic [2:0]  step_q [Threads];
   logic [2:0]  step_d [Threads];
-  logic [3:0]  rdy_q [Threads*8];
-  logic [3:0]  rdy_d [Threads*8];
+  logic [3:0]  rdy_q [Threads*K];
+  logic [3:0]  rdy_d [Threads*K];
   logic [31:0] x0_q [Threads];
   logic [31:0] sum_q [Threads];
   logic [31:0] alpha_q [Threads];
@@ -138,9 +143,9 @@ module fga_qr_evaluate #(
   logic              can [Threads];
   fga_pkg::lane_op_e op [Threads];
   logic [5:0]        row [Threads];
-  logic [2:0]        part [Threads];
-  logic [2:0]        qa [Threads];
-  logic [2:0]        qb [Threads];
+  logic [KBits-1:0]  part [Threads];
+  logic [KBits-1:0]  qa [Threads];
+  logic [KBits-1:0]  qb [Threads];
   logic [31:0]       opa [Threads];
   logic [31:0]       opb [Threads];
   logic [1:0]        rid [Threads];
@@ -156,12 +161,12 @@ module fga_qr_evaluate #(
 
   always_comb begin
     for (int t = 0; t < Threads; t++) begin
-      logic [5:0] ab;
+      logic [2*KBits-1:0] ab;
       row[t]  = fga_pkg::lowest_set64(rem_q[t]);
-      part[t] = 3'(row[t] - k_q[t]);
+      part[t] = KBits'(row[t] - k_q[t]);
       ab      = fga_pkg::tree_step(step_q[t], swap);
-      qa[t]   = ab[5:3];
-      qb[t]   = ab[2:0];
+      qa[t]   = ab[2*KBits-1:KBits];
+      qb[t]   = ab[KBits-1:0];
       can[t]  = 1'b0;
       op[t]   = fga_pkg::LaneNop;
       opa[t]  = x0_q[t];
@@ -180,12 +185,12 @@ module fga_qr_evaluate #(
           // A row still being updated by the pivot's last job waits for its write (the
           // mutant reads it at once).
           op[t]  = fga_pkg::LaneDot;
-          can[t] = rdy_q[t*8 + 32'(part[t])] <= 4'(MulSlack) &&
+          can[t] = rdy_q[t*K + 32'(part[t])] <= ReadyAdd &&
                    (!pend_i[t*64 + 32'(row[t])] || late);
         end
         ETree: begin
           op[t]  = fga_pkg::LaneTree;
-          can[t] = rdy_q[t*8 + 32'(qa[t])] == 4'd0 && rdy_q[t*8 + 32'(qb[t])] == 4'd0 &&
+          can[t] = rdy_q[t*K + 32'(qa[t])] <= 4'd1 && rdy_q[t*K + 32'(qb[t])] <= 4'd1 &&
                    !addhist_q[MulSlack-1];
         end
         EV0: begin
@@ -238,7 +243,7 @@ module fga_qr_evaluate #(
   fga_pkg::lane_op_e iss_op_q;
   logic [TBits-1:0]  iss_t_q;
   logic [5:0]        iss_row_q;
-  logic [2:0]        iss_q_q, iss_qa_q, iss_qb_q;
+  logic [KBits-1:0]  iss_q_q, iss_qa_q, iss_qb_q;
   logic [31:0]       iss_a_q, iss_b_q;
   logic [1:0]        iss_id_q;
 
@@ -255,7 +260,7 @@ module fga_qr_evaluate #(
       v0_pend_d[v0_who] = 1'b0;
       v0_in_d[v0_who]   = 1'b1;
     end
-    for (int i = 0; i < Threads * 8; i++) rdy_d[i] = (rdy_q[i] != 4'd0) ? rdy_q[i] - 4'd1 : 4'd0;
+    for (int i = 0; i < Threads * K; i++) rdy_d[i] = (rdy_q[i] != 4'd0) ? rdy_q[i] - 4'd1 : 4'd0;
     for (int t = 0; t < Threads; t++) begin
       ph_d[t]   = ph_q[t];
       rem_d[t]  = rem_q[t];
@@ -265,10 +270,10 @@ module fga_qr_evaluate #(
           EInit: begin
             ph_d[t] = (rem_q[t] == 64'd0) ? ETree : EDot;  // a residual without rows
             step_d[t] = 3'd0;
-            for (int q = 0; q < 8; q++) rdy_d[t*8 + q] = 4'd1;
+            for (int q = 0; q < K; q++) rdy_d[t*K + q] = 4'd1;
           end
           EDot: begin
-            rdy_d[t*8 + 32'(part[t])] = ReadyDot;
+            rdy_d[t*K + 32'(part[t])] = ReadyDot;
             rem_d[t] = rem_q[t] & ~(64'd1 << row[t]);
             if (rem_d[t] == 64'd0) begin
               ph_d[t]   = ETree;
@@ -276,9 +281,9 @@ module fga_qr_evaluate #(
             end
           end
           ETree: begin
-            rdy_d[t*8 + 32'(qa[t])] = ReadyTree;
+            rdy_d[t*K + 32'(qa[t])] = ReadyTree;
             step_d[t] = step_q[t] + 3'd1;
-            if (step_q[t] == 3'd6) ph_d[t] = EWaitS;
+            if (step_q[t] == 3'(K - 2)) ph_d[t] = EWaitS;
           end
           EV0:   ph_d[t] = EMulP;
           EMulP: ph_d[t] = EWaitP;
@@ -287,7 +292,7 @@ module fga_qr_evaluate #(
         endcase
       end
       // s is in partial 0 one cycle after a decision could read it (the read is direct).
-      if (ph_q[t] == EWaitS && rdy_q[t*8] == 4'd0) ph_d[t] = ECheck;
+      if (ph_q[t] == EWaitS && rdy_q[t*K] == 4'd0) ph_d[t] = ECheck;
       if (ph_q[t] == ECheck) begin
         if (residual_q[t] || lane_acc0[t*32 +: 31] == 31'd0) ph_d[t] = EPub;
         else ph_d[t] = ESqrt;
@@ -316,7 +321,7 @@ module fga_qr_evaluate #(
         rem_q[t]  <= '0;
         step_q[t] <= '0;
       end
-      for (int i = 0; i < Threads * 8; i++) rdy_q[i] <= '0;
+      for (int i = 0; i < Threads * K; i++) rdy_q[i] <= '0;
       addhist_q   <= '0;
       reshist_q   <= '0;
       v0_pend_q   <= '0;
@@ -329,7 +334,7 @@ module fga_qr_evaluate #(
         rem_q[t]  <= rem_d[t];
         step_q[t] <= step_d[t];
       end
-      for (int i = 0; i < Threads * 8; i++) rdy_q[i] <= rdy_d[i];
+      for (int i = 0; i < Threads * K; i++) rdy_q[i] <= rdy_d[i];
       addhist_q   <= addhist_d;
       reshist_q   <= reshist_d;
       v0_pend_q   <= v0_pend_d;

@@ -1,7 +1,7 @@
 // fga_qr_lane: one multiply-add lane of the QR engine (docs/architecture.md, "QR engine").
 //
-// A multiply (fga_fp_mul) and an add (fga_fp_add) with the eight partial sums of the
-// column the lane is working on. Operations arrive from the owner's issue register
+// A multiply (fga_fp_mul) and an add (fga_fp_add) with the K = fga_pkg::QR_K partial sums
+// of the column the lane is working on. Operations arrive from the owner's issue register
 // (fga_qr_update or fga_qr_evaluate), which also keeps them apart in time: the lane
 // asserts what it relies on and schedules nothing itself.
 //
@@ -10,6 +10,7 @@
 //
 //   LaneInit  every partial of the bank := -0, its flags := 0
 //   LaneDot   partial[q] := partial[q] + (present ? a * b : -0)      (multiply, then add)
+//   (an add reads a partial in the cycle its previous add lands: forwarded from the adder)
 //   LaneTree  partial[dst] := partial[qa] + partial[qb]
 //   LaneMul   result := a * b (to_t: also the lane's scale t := result)
 //   LaneAdd   result := a + b, or a - b with sub
@@ -23,7 +24,8 @@ module fga_qr_lane #(
   parameter int unsigned ResIdWidth = 2,
   parameter int unsigned Banks      = 2,  // partial banks: jobs or threads the owner holds
   // Derived; leave at its default.
-  parameter int unsigned BankBits   = (Banks > 1) ? $clog2(Banks) : 1
+  parameter int unsigned BankBits   = (Banks > 1) ? $clog2(Banks) : 1,
+  parameter int unsigned KBits      = fga_pkg::QR_KBITS
 ) (
   input  logic                  clk_i,
   input  logic                  rst_ni,
@@ -34,9 +36,9 @@ module fga_qr_lane #(
   input  logic                  present_i,  // LaneDot: the term exists
   input  logic                  sub_i,      // LaneAdd: a - b
   input  logic                  to_t_i,     // LaneMul: load the scale t with the result
-  input  logic [2:0]            q_i,        // LaneDot: partial; LaneTree: destination
-  input  logic [2:0]            qa_i,       // LaneTree sources
-  input  logic [2:0]            qb_i,
+  input  logic [KBits-1:0]      q_i,        // LaneDot: partial; LaneTree: destination
+  input  logic [KBits-1:0]      qa_i,       // LaneTree sources
+  input  logic [KBits-1:0]      qb_i,
   input  logic [5:0]            row_i,      // LaneUpd: row written
   input  logic [ResIdWidth-1:0] res_id_i,   // LaneMul, LaneAdd: returned with the result
   input  logic [BankBits-1:0]   bank_i,     // partials, scale and flags used
@@ -52,15 +54,15 @@ module fga_qr_lane #(
   output logic                  idle_o      // no operation in flight
 );
 
-  localparam int unsigned MulTagW = 2 + 3 + 1 + 1 + BankBits + 6 + 32 + ResIdWidth;
-  localparam int unsigned AddTagW = 2 + BankBits + 3 + 6 + ResIdWidth;
+  localparam int unsigned MulTagW = 2 + KBits + 1 + 1 + BankBits + 6 + 32 + ResIdWidth;
+  localparam int unsigned AddTagW = 2 + BankBits + KBits + 6 + ResIdWidth;
 
   // What a product is for, and what a sum is for.
   localparam logic [1:0] KindAcc = 2'd0;  // into a partial
   localparam logic [1:0] KindRes = 2'd1;  // to res_o
   localparam logic [1:0] KindUpd = 2'd2;  // to wr_*
 
-  logic [31:0]        acc_q [2**BankBits*8];  // {bank, partial}
+  logic [31:0]        acc_q [2**BankBits*fga_pkg::QR_K];  // {bank, partial}
   logic [31:0]        t_q [2**BankBits];
   logic [Banks*5-1:0] flags_q, flags_d;
   logic [4:0]  inflight_q, inflight_d;
@@ -70,7 +72,7 @@ module fga_qr_lane #(
   // ---------------------------------------------------------------------------
   typedef struct packed {
     logic [1:0]            kind;
-    logic [2:0]            q;
+    logic [KBits-1:0]      q;
     logic                  present;
     logic                  to_t;
     logic [BankBits-1:0]   bank;
@@ -123,7 +125,7 @@ module fga_qr_lane #(
   typedef struct packed {
     logic [1:0]            kind;
     logic [BankBits-1:0]   bank;
-    logic [2:0]            dst;
+    logic [KBits-1:0]      dst;
     logic [5:0]            row;
     logic [ResIdWidth-1:0] res_id;
   } add_tag_t;
@@ -133,6 +135,15 @@ module fga_qr_lane #(
   logic [31:0] add_a, add_b, add_result;
   add_tag_t    add_tag_in, add_tag_out;
   fga_pkg::fp_status_t add_status;
+
+  // A partial whose add lands this cycle goes to an add that reads it in the same cycle
+  // (the bank write is at the end of the cycle).
+  logic                fwd_valid;
+  logic [BankBits-1:0] fwd_bank;
+  logic [KBits-1:0]    fwd_q;
+  assign fwd_valid = add_out_valid && add_tag_out.kind == KindAcc;
+  assign fwd_bank  = add_tag_out.bank;
+  assign fwd_q     = add_tag_out.dst;
 
   always_comb begin
     direct_add = op_valid_i && (op_i == fga_pkg::LaneTree || op_i == fga_pkg::LaneAdd);
@@ -149,7 +160,8 @@ module fga_qr_lane #(
         add_b   = mul_result;
         add_sub = 1'b1;
       end else begin
-        add_a   = acc_q[{mul_tag_out.bank, mul_tag_out.q}];
+        add_a   = (fwd_valid && fwd_bank == mul_tag_out.bank && fwd_q == mul_tag_out.q) ?
+                  add_result : acc_q[{mul_tag_out.bank, mul_tag_out.q}];
         add_b   = mul_tag_out.present ? mul_result : fga_pkg::FP_NEG_ZERO;
         add_sub = 1'b0;
       end
@@ -157,8 +169,10 @@ module fga_qr_lane #(
       add_tag_in.kind = KindAcc;
       add_tag_in.bank = bank_i;
       add_tag_in.dst  = q_i;
-      add_a           = acc_q[{bank_i, qa_i}];
-      add_b           = acc_q[{bank_i, qb_i}];
+      add_a           = (fwd_valid && fwd_bank == bank_i && fwd_q == qa_i) ?
+                        add_result : acc_q[{bank_i, qa_i}];
+      add_b           = (fwd_valid && fwd_bank == bank_i && fwd_q == qb_i) ?
+                        add_result : acc_q[{bank_i, qb_i}];
       add_sub         = 1'b0;
     end else begin
       add_tag_in.kind = KindRes;
@@ -203,7 +217,7 @@ module fga_qr_lane #(
   assign wr_row_o    = add_tag_out.row;
   assign wr_data_o   = add_result;
   always_comb begin
-    for (int b = 0; b < Banks; b++) acc0_o[b*32 +: 32] = acc_q[b*8];
+    for (int b = 0; b < Banks; b++) acc0_o[b*32 +: 32] = acc_q[b*fga_pkg::QR_K];
   end
   assign flags_o     = flags_q;
   assign idle_o      = (inflight_q == 5'd0);
@@ -235,7 +249,7 @@ module fga_qr_lane #(
   // Wide datapath registers: not reset (the benches start them random).
   always_ff @(posedge clk_i) begin
     if (op_valid_i && op_i == fga_pkg::LaneInit) begin
-      for (int i = 0; i < 8; i++) acc_q[{bank_i, 3'(i)}] <= fga_pkg::FP_NEG_ZERO;
+      for (int i = 0; i < fga_pkg::QR_K; i++) acc_q[{bank_i, KBits'(i)}] <= fga_pkg::FP_NEG_ZERO;
     end
     if (add_out_valid && add_tag_out.kind == KindAcc)
       acc_q[{add_tag_out.bank, add_tag_out.dst}] <= add_result;

@@ -10,8 +10,8 @@
 // A job's operations, in order:
 //
 //   init      the bank's partials := -0
-//   D phase   for r in S, r > k (increasing): partial (r - k) mod 8 += v_r * y_r
-//   tree      (0,1) (2,3) (4,5) (6,7) (0,2) (4,6) (0,4): P_a := P_a + P_b on the adder
+//   D phase   for r in S, r > k (increasing): partial (r - k) mod K += v_r * y_r (K = QR_K)
+//   tree      fga_pkg::tree_step, (0,1) (2,3) (0,2) for K = 4: P_a := P_a + P_b on the adder
 //   row k     once v_0 is known: P_0 += v_0 * y_k (the pivot row's term last)
 //   scale     t := beta * P_0
 //   U phase   for r in S: y_r := y_r - t * v_r, written back to the bank
@@ -78,12 +78,18 @@ module fga_qr_update #(
   // cycle after the decision). A partial written through the multiply (D phase, decided
   // at X) lands at the end of X + 1 + M + A (M, A: the multiply and add latencies, 3 and 4):
   // v = M + A; at the adder input, M cycles after the lane input, a D-phase term may follow
-  // at v <= M. A tree add lands at X + 1 + A: v = A. The scale lands at X + 1 + M: v = M.
-  // The last bank write lands at the end of X + 1 + M + A.
+  // at v <= M + 1 (the lane forwards a partial to an add in the cycle it lands, so with
+  // K = A partials a row issues every cycle). A tree add lands at X + 1 + A: v = A; a tree
+  // add, which enters the adder at once, may go at v <= 1 on its operands. The scale reads
+  // its partial from the bank (v = 0) and lands at X + 1 + M: v = M. The last bank write
+  // lands at the end of X + 1 + M + A.
   localparam logic [3:0] ReadyDot  = 4'(fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT);
   localparam logic [3:0] ReadyTree = 4'(fga_pkg::QR_ADD_LAT);
   localparam logic [3:0] ReadyMul  = 4'(fga_pkg::QR_MUL_LAT);
   localparam int unsigned MulSlack = fga_pkg::QR_MUL_LAT;
+  localparam logic [3:0] ReadyAdd  = 4'(fga_pkg::QR_MUL_LAT + 1);
+  localparam int unsigned K        = fga_pkg::QR_K;
+  localparam int unsigned KBits    = fga_pkg::QR_KBITS;
   localparam logic [3:0] DoneWait  = 4'(fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT);
 
   typedef enum logic [2:0] {TIdle, TInit, TDot, TTree, TRow, TScale, TUpd, TDrain} phase_e;
@@ -102,10 +108,10 @@ module fga_qr_update #(
   logic [Lanes*LocBits-1:0] lane_col_q [2];
   logic [63:0]              rem_q [2];
   logic [63:0]              rem_d [2];
-  logic [2:0]               step_q [2];     // tree step 0..6
+  logic [2:0]               step_q [2];     // tree step 0 .. K - 2
   logic [2:0]               step_d [2];
-  logic [3:0]               rdy_q [16];     // {thread, partial}
-  logic [3:0]               rdy_d [16];
+  logic [3:0]               rdy_q [2*K];    // {thread, partial}
+  logic [3:0]               rdy_d [2*K];
   logic [3:0]               trdy_q [2];     // the scale
   logic [3:0]               trdy_d [2];
   logic [3:0]               wait_q [2];     // TDrain: cycles until the last write lands
@@ -134,18 +140,18 @@ module fga_qr_update #(
   logic              can [2];
   fga_pkg::lane_op_e op [2];
   logic [5:0]        row [2];
-  logic [2:0]        part [2];
-  logic [2:0]        qa [2];
-  logic [2:0]        qb [2];
+  logic [KBits-1:0]  part [2];
+  logic [KBits-1:0]  qa [2];
+  logic [KBits-1:0]  qb [2];
 
   always_comb begin
     for (int t = 0; t < 2; t++) begin
-      logic [5:0] ab;
+      logic [2*KBits-1:0] ab;
       row[t]  = fga_pkg::lowest_set64(rem_q[t]);
-      part[t] = 3'(row[t] - k_q[t]);
+      part[t] = KBits'(row[t] - k_q[t]);
       ab      = fga_pkg::tree_step(step_q[t], swap);
-      qa[t]   = ab[5:3];
-      qb[t]   = ab[2:0];
+      qa[t]   = ab[2*KBits-1:KBits];
+      qb[t]   = ab[KBits-1:0];
       can[t]  = 1'b0;
       op[t]   = fga_pkg::LaneNop;
       unique case (ph_q[t])
@@ -155,22 +161,22 @@ module fga_qr_update #(
         end
         TDot: begin
           op[t]  = fga_pkg::LaneDot;
-          can[t] = rdy_q[{t[0], part[t]}] <= 4'(MulSlack);
+          can[t] = rdy_q[{t[0], part[t]}] <= ReadyAdd;
         end
         TTree: begin
           op[t]  = fga_pkg::LaneTree;
-          can[t] = rdy_q[{t[0], qa[t]}] == 4'd0 && rdy_q[{t[0], qb[t]}] == 4'd0 &&
+          can[t] = rdy_q[{t[0], qa[t]}] <= 4'd1 && rdy_q[{t[0], qb[t]}] <= 4'd1 &&
                    !addhist_q[MulSlack-1];
         end
         TRow: begin
           // The pivot row's term, into partial 0 (part[t] = 0), once v_0 is known.
           op[t]  = fga_pkg::LaneDot;
           can[t] = (slot_v0_i[{ctx_q[t], slot_q[t]}] || early) &&
-                   rdy_q[{t[0], 3'd0}] <= 4'(MulSlack);
+                   rdy_q[{t[0], KBits'(0)}] <= ReadyAdd;
         end
         TScale: begin
           op[t]  = fga_pkg::LaneMul;
-          can[t] = rdy_q[{t[0], 3'd0}] == 4'd0 && slot_pub_i[{ctx_q[t], slot_q[t]}];
+          can[t] = rdy_q[{t[0], KBits'(0)}] == 4'd0 && slot_pub_i[{ctx_q[t], slot_q[t]}];
         end
         TUpd: begin
           op[t]  = fga_pkg::LaneUpd;
@@ -197,7 +203,7 @@ module fga_qr_update #(
   fga_pkg::lane_op_e iss_op_q;
   logic              iss_t_q;
   logic [5:0]        iss_row_q;
-  logic [2:0]        iss_q_q, iss_qa_q, iss_qb_q;
+  logic [KBits-1:0]  iss_q_q, iss_qa_q, iss_qb_q;
 
   // ---------------------------------------------------------------------------
   // Thread state
@@ -207,7 +213,7 @@ module fga_qr_update #(
     addhist_d = {addhist_q[MulSlack-2:0], go && (op[who] == fga_pkg::LaneDot ||
                                                  op[who] == fga_pkg::LaneUpd)};
     done_o    = 1'b0;
-    for (int i = 0; i < 16; i++) rdy_d[i] = (rdy_q[i] != 4'd0) ? rdy_q[i] - 4'd1 : 4'd0;
+    for (int i = 0; i < 2 * K; i++) rdy_d[i] = (rdy_q[i] != 4'd0) ? rdy_q[i] - 4'd1 : 4'd0;
     for (int t = 0; t < 2; t++) begin
       ph_d[t]   = ph_q[t];
       rem_d[t]  = rem_q[t];
@@ -225,7 +231,7 @@ module fga_qr_update #(
           TInit: begin
             ph_d[t]   = (rem_q[t] == 64'd0) ? TTree : TDot;  // S = {k}
             step_d[t] = 3'd0;
-            for (int q = 0; q < 8; q++) rdy_d[t*8 + q] = 4'd1;
+            for (int q = 0; q < K; q++) rdy_d[t*K + q] = 4'd1;
           end
           TDot: begin
             rdy_d[{t[0], part[t]}] = ReadyDot;
@@ -238,13 +244,13 @@ module fga_qr_update #(
           TTree: begin
             rdy_d[{t[0], qa[t]}] = ReadyTree;
             step_d[t] = step_q[t] + 3'd1;
-            if (step_q[t] == 3'd6) begin
+            if (step_q[t] == 3'(K - 2)) begin
               ph_d[t]  = TRow;
               rem_d[t] = 64'd1 << k_q[t];
             end
           end
           TRow: begin
-            rdy_d[{t[0], 3'd0}] = ReadyDot;
+            rdy_d[{t[0], KBits'(0)}] = ReadyDot;
             ph_d[t] = TScale;
           end
           TScale: begin
@@ -280,7 +286,7 @@ module fga_qr_update #(
         trdy_q[t]  <= '0;
         wait_q[t]  <= '0;
       end
-      for (int i = 0; i < 16; i++) rdy_q[i] <= '0;
+      for (int i = 0; i < 2 * K; i++) rdy_q[i] <= '0;
       older_q     <= 1'b0;
       addhist_q   <= '0;
       iss_valid_q <= 1'b0;
@@ -293,7 +299,7 @@ module fga_qr_update #(
         trdy_q[t] <= trdy_d[t];
         wait_q[t] <= wait_d[t];
       end
-      for (int i = 0; i < 16; i++) rdy_q[i] <= rdy_d[i];
+      for (int i = 0; i < 2 * K; i++) rdy_q[i] <= rdy_d[i];
       if (take) pivot_q[take_thread] <= job_pivot_i;
       older_q     <= older_d;
       addhist_q   <= addhist_d;

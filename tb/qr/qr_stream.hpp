@@ -14,7 +14,7 @@ namespace fga::tb {
 
 constexpr int kQrMaxRows = 54;  // fga_qr_engine's MaxRows / MaxCols defaults
 constexpr int kQrMaxCols = 31;
-constexpr int kQrK = 8;         // fga_pkg::QR_K
+constexpr int kQrK = 4;         // fga_pkg::QR_K
 
 // Output header bit 18: the block was rejected; status word framing bits.
 constexpr std::uint32_t kQrRejected = 1u << 18;
@@ -22,7 +22,7 @@ constexpr std::uint32_t kQrShortFrame = 1u << 12;
 constexpr std::uint32_t kQrLongFrame = 1u << 13;
 constexpr std::uint32_t kQrBadPattern = 1u << 14;
 
-// The engine's order: K = 8, structural zeros skipped.
+// The engine's order: K = 4, structural zeros skipped.
 Fp32Order qrEngineOrder();
 
 // One input block. values and pattern are column-major (entry (r, c) at c*rows + r);

@@ -1,5 +1,5 @@
 // Bench of fga_qr_engine at the RTL's default NU / Lanes / Contexts: every output word
-// bit for bit against the FP32 model (qrBlockEngineFp32, K = 8, structural zeros
+// bit for bit against the FP32 model (qrBlockEngineFp32, K = 4, structural zeros
 // skipped), FP64 checks on the RTL's results, framing errors, reset, mutants.
 // Built twice: on the RTL (Vfga_qr_engine) and on the Yosys proc netlist of a small
 // configuration (FGA_QR_NETLIST, Vfga_qr_engine_proc: no mutants compiled in).

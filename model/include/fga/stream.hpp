@@ -163,7 +163,7 @@ struct ResultStream {
   float residual_norm = 0.0f;
   std::uint32_t status = 0;
 };
-// The FP32 order of the accelerator's chain solve: K = 8, structural zeros skipped.
+// The FP32 order of the accelerator's chain solve: K = 4, structural zeros skipped.
 Fp32Order acceleratorOrder();
 // The accelerator's answer to the problem at in[*pos] as the FP32 model gives it:
 // readStream with the build's limits (its supported modes included); a stream error
