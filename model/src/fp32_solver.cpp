@@ -339,7 +339,8 @@ float residualSumsqCore(const float* block, const std::uint8_t* nz, int rows, in
 // Back substitution of one conditional (row-major R, T), order of
 // docs/arithmetic-order.md; returns status bits.
 // Every term is a multiply, then a subtraction from acc, in the order the deltas appear:
-// delta_{j+1} from c = 14 down to 0 (T part), then delta_j from c = 14 down to k + 1.
+// delta_{j+1} from c = 14 down to 0 (T part), then delta_j from c = 14 down to k + 1;
+// then delta_k = acc * (1 / R_kk) (the reciprocal is formed ahead, off the column chain).
 __attribute__((noinline)) std::uint32_t backSubstituteCore(const Fp32Conditional& c, const float* other,
                                                             float* delta) {
   std::uint32_t status = 0;
@@ -353,7 +354,7 @@ __attribute__((noinline)) std::uint32_t backSubstituteCore(const Fp32Conditional
       status |= kFp32ZeroDiagonal;
       delta[k] = 0.0f;
     } else {
-      delta[k] = dvd(acc, diag);
+      delta[k] = mul(acc, dvd(1.0f, diag));
     }
   }
   return status;

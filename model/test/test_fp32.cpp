@@ -561,21 +561,22 @@ TEST(Fp32Chain, ZeroDiagonalInBackSubstitution) {
 TEST(Fp32Chain, HashIsFixed) {
   // Output hash of the fixed problem; the -O0 and -O2 builds of model/test_fp32_hash
   // print the same (CTest fp32_hash_O0_vs_O2). A change here means the operation
-  // order changed: update docs/arithmetic-order.md and the RTL in the same commit.
+  // order changed: update docs/arithmetic-order.md and the RTL in the same commit
+  // (last: delta_k = acc * (1 / R_kk) in back substitution).
   const LinearWindow w = makeHashProblem();
   Fp32Order k1, k4, k8;
   k1.reduction_width = 1;
   k4.reduction_width = 4;
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k1)), 0xc8cdd675250edd3fULL);
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k4)), 0x7f9fc1a5aad54e2bULL);
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k8)), 0xbc3bad717355abceULL);
-  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k1)), 0x323cf04c75e0fe79ULL);
-  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k8)), 0xa2a0b9d15462faecULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k1)), 0xdc3a1b7ca3f069a0ULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k4)), 0xdef744198f582e77ULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k8)), 0x0bef50e72c721d95ULL);
+  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k1)), 0xafc038d6b36217b6ULL);
+  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k8)), 0x1c2e3afb63eb9e78ULL);
   // The structural-zero mode gives the same words on this problem (no zero whose
   // sign depends on the mode arises).
   Fp32Order skip;
   skip.skip_structural_zeros = true;
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, skip)), 0xbc3bad717355abceULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, skip)), 0x0bef50e72c721d95ULL);
   EXPECT_EQ(solveChainFp32(w).status, 0u);
 }
 

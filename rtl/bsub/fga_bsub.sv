@@ -1,28 +1,32 @@
 // fga_bsub: back substitution over a chain of conditionals (docs/arithmetic-order.md,
 // "Back substitution"), keyframe j = N-1 down to 0, on two read ports of the Bayes-net
-// memory, two multiply-subtract pipes and one divide.
+// memory, two multiply-subtract pipes, a multiply for the deltas and a divide for the
+// reciprocals of the diagonals.
 //
 // Every term is one operation: a word read from the Bayes-net memory (T_kc or R_kc), a
 // multiply by the delta it belongs to, a subtraction from acc_k. The deltas form one
 // stream, delta_{N-1,14} ... delta_{N-1,0}, delta_{N-2,14} ... delta_{0,0}; each new delta
 // is subtracted from every accumulator that uses it, in the order the stream gives:
-//   sweep      keyframe j's column sweep, c = 14 down to 0: delta_c = acc_c / R_cc (a zero
-//              diagonal goes through the divide too, its result and flags replaced by +0
-//              and the zero-diagonal flag), then the R program acc_k -= R_kc * delta_c,
-//              k = c-1 down to 0. Its first read goes out one cycle before the quotient
-//              leaves the divide (the multiply takes it from the divide's output); the next
-//              divide takes acc from the add's output. Per column: 3 (multiply) + 4 (add)
-//              + 12 (divide).
+//   reciprocals  keyframe j's 1 / R_cc, c = 14 down to 0: the divisors read on port A
+//              when the R program leaves it free (keyframe N-1's at the start, keyframe
+//              j-1's while keyframe j is swept), one divide a cycle, into a bank per
+//              keyframe parity. A zero diagonal goes through the divide too, its result and
+//              flags dropped.
+//   sweep      keyframe j's column sweep, c = 14 down to 0: delta_c = acc_c * (1 / R_cc)
+//              (a zero diagonal: +0 and the zero-diagonal flag, no flags), then the R
+//              program acc_k -= R_kc * delta_c, k = c-1 down to 0. Its first read goes out
+//              one cycle before delta_c leaves its multiply (the R product takes it from
+//              there); the next delta's multiply takes acc from the add's output. Per
+//              column: 3 (delta) + 3 (R product) + 4 (subtract).
 //   T program  keyframe j-1's accumulators, formed while keyframe j is swept: acc_k = d_k
 //              (15 reads), then acc_k -= T_kc * delta_{j,c} for c = 14 down to 0 (as the
 //              deltas appear), k = 14 down to 0 within each c.
 // Two accumulator banks (keyframe parity) hold the swept keyframe's and the next one's.
-// Port A (bn_*) serves the R program, then the next divisor, and pipe 0 takes its
-// products; port B (tp_*) serves the T program and pipe 1 its products. So a keyframe
-// costs max(15 columns of 19 cycles, 240 T-program words, 120 R-program words) instead
-// of the 360 words of one port. An R product for row k waits until the T program has
-// read row k's last T word, and a divide
-// for column c waits for every term of acc_c: the order per accumulator is d, the T part
+// Port A (bn_*) serves the R program, then the divisors, and pipe 0 takes its products;
+// port B (tp_*) serves the T program and pipe 1 its products. So a keyframe costs
+// max(15 columns of 10 cycles, 240 T-program words, 120 port-A words). An R product for
+// row k waits until the T program has read row k's last T word, and the delta of column
+// c for every term of acc_c and for 1 / R_cc: the order per accumulator is d, the T part
 // in decreasing c, the R part in decreasing c.
 //
 // Hazards are tracked, not assumed: pend_q[{bank, k}] is set when an operation that
@@ -57,6 +61,9 @@ module fga_bsub #(
   output logic [31:0]           cycles_o
 );
 
+  if (fga_pkg::QR_MUL_LAT < 3) begin : g_lat_check
+    $error("fga_bsub: the R program's first read needs QR_MUL_LAT >= 3");
+  end
   if (MaxKeyframes < 1 || KfBits < $clog2(MaxKeyframes + 1) ||
       BnAddrBits < $clog2(MaxKeyframes * fga_pkg::BN_STRIDE) ||
       DlAddrBits < $clog2(MaxKeyframes * fga_pkg::CHAIN_N)) begin : g_param_check
@@ -69,13 +76,13 @@ module fga_bsub #(
   localparam logic [1:0] RdT    = 2'd0;  // T_kc: a T-program product
   localparam logic [1:0] RdD    = 2'd1;  // d_k: acc_k of the T program's keyframe
   localparam logic [1:0] RdR    = 2'd2;  // R_kc: a sweep product
-  localparam logic [1:0] RdDiag = 2'd3;  // R_cc: the next divisor
+  localparam logic [1:0] RdDiag = 2'd3;  // R_cc: a divisor
 
   typedef enum logic [2:0] {
     SwIdle,
-    SwDiv,     // divide column c_q once acc_c (every term in) and R_cc are ready
-    SwWait,    // until one cycle before the quotient, then start the R program
-    SwEnd,     // the quotient of column 0
+    SwDelta,   // delta of column c_q once acc_c (every term in) and 1 / R_cc are ready
+    SwWait,    // until one cycle before the delta, then start the R program
+    SwEnd,     // the delta of column 0
     SwFinish   // the last delta on the write port
   } sweep_e;
 
@@ -128,10 +135,13 @@ module fga_bsub #(
   logic                  rp_act_q, rp_act_d;
   logic [3:0]            rp_c_q, rp_c_d;
   logic [3:0]            rp_k_q, rp_k_d;
-  // Next divisor.
-  logic                  rdiag_req_q, rdiag_req_d;
-  logic [3:0]            rdiag_col_q, rdiag_col_d;
-  logic                  rdiag_vld_q, rdiag_vld_d;
+  // Reciprocal program (keyframe rc_j_q, next divisor column rc_c_q).
+  logic                  rc_act_q, rc_act_d;
+  logic [KfBits-1:0]     rc_j_q, rc_j_d;
+  logic [BnAddrBits-1:0] rc_base_q, rc_base_d;
+  logic                  rc_last_q, rc_last_d;
+  logic [3:0]            rc_c_q, rc_c_d;
+  logic [31:0]           rinv_vld_q, rinv_vld_d;  // {keyframe parity, c}: 1 / R_cc in rinv_q
   // T program (keyframe tp_j_q).
   tprog_e                tp_q, tp_d;
   logic                  tp_last_q, tp_last_d;  // tp_j_q = N-1: d reads only
@@ -142,7 +152,7 @@ module fga_bsub #(
   // Accumulators: {bank = keyframe parity, row} (row 15 unused).
   logic [31:0]           pend_q, pend_d;
   // The words on bn_data_i (ra_*: an R word or a divisor) and tp_data_i (rb_*: d or T).
-  logic                  ra_vld_q, ra_diag_q, ra_bank_q;
+  logic                  ra_vld_q, ra_diag_q, ra_bank_q, ra_rc_bank_q;
   logic [3:0]            ra_k_q, ra_c_q;
   logic                  rb_vld_q, rb_d_q, rb_bank_q;
   logic [3:0]            rb_k_q, rb_c_q;
@@ -157,16 +167,23 @@ module fga_bsub #(
   // Datapath registers (not reset).
   logic [31:0] acc_q [32];
   logic [31:0] dl_q [N];       // delta_j as it forms (delta_{j+1} until overwritten)
-  logic [31:0] rdiag_q;
+  logic [31:0] rinv_q [32];    // 1 / R_cc, {keyframe parity, c}
+  logic [31:0] rzd_q;          // R_cc = +-0, {keyframe parity, c}
 
   // ---------------------------------------------------------------------------
   // Units
   // ---------------------------------------------------------------------------
-  localparam int unsigned DivTagW = 5;  // width of div_tag_t (Yosys: no $bits of a type)
+  localparam int unsigned DivTagW = 6;  // width of div_tag_t (Yosys: no $bits of a type)
   typedef struct packed {
-    logic       zd;      // zero diagonal: result +0, flags dropped
+    logic       zd;      // zero diagonal: flags dropped
+    logic       bank;    // keyframe parity
     logic [3:0] c;
   } div_tag_t;
+  localparam int unsigned DmTagW = 5;   // width of dm_tag_t
+  typedef struct packed {
+    logic       zd;      // zero diagonal: delta +0, flags dropped
+    logic [3:0] c;
+  } dm_tag_t;
 
   // Pipe p (0: the R program's products, 1: the T program's): the word read times its
   // delta, subtracted from its accumulator as it leaves the multiply. Tags {bank, k}.
@@ -224,7 +241,7 @@ module fga_bsub #(
   end
 
   logic        div_in_valid, div_out_valid;
-  logic [31:0] div_a, div_b, div_result, div_value;
+  logic [31:0] div_b, div_result;
   div_tag_t    div_tag_in, div_tag_out;
   fga_pkg::fp_status_t div_status;
 
@@ -236,7 +253,7 @@ module fga_bsub #(
     .rst_ni     (rst_ni),
     .en_i       (1'b1),
     .in_valid_i (div_in_valid),
-    .a_i        (div_a),
+    .a_i        (fga_pkg::FP_ONE),
     .b_i        (div_b),
     .tag_i      (div_tag_in),
     .out_valid_o(div_out_valid),
@@ -245,7 +262,30 @@ module fga_bsub #(
     .tag_o      (div_tag_out)
   );
 
-  assign div_value = div_tag_out.zd ? fga_pkg::FP_POS_ZERO : div_result;
+  // The delta multiply: acc_c * (1 / R_cc).
+  logic        dm_in_valid, dm_out_valid;
+  logic [31:0] dm_a, dm_b, dm_result, dm_value;
+  dm_tag_t     dm_tag_in, dm_tag_out;
+  fga_pkg::fp_status_t dm_status;
+
+  fga_fp_mul #(
+    .Depth   (fga_pkg::QR_MUL_LAT),
+    .TagWidth(DmTagW)
+  ) u_dmul (
+    .clk_i      (clk_i),
+    .rst_ni     (rst_ni),
+    .en_i       (1'b1),
+    .in_valid_i (dm_in_valid),
+    .a_i        (dm_a),
+    .b_i        (dm_b),
+    .tag_i      (dm_tag_in),
+    .out_valid_o(dm_out_valid),
+    .result_o   (dm_result),
+    .status_o   (dm_status),
+    .tag_o      (dm_tag_out)
+  );
+
+  assign dm_value = dm_tag_out.zd ? fga_pkg::FP_POS_ZERO : dm_result;
 
   // ---------------------------------------------------------------------------
   // Order: has the T program read every word of row `row` of the swept keyframe?
@@ -292,28 +332,30 @@ module fga_bsub #(
       default: tp_ok = 1'b0;
     endcase
     rd_r    = rp_act_q && r_ok && !pend_q[{j_q[0], rp_k_q}];
-    rd_diag = !rd_r && rdiag_req_q;
+    // Keyframe rc_j's divisors once its bank is free: keyframe rc_j + 2 is swept.
+    rd_diag = !rd_r && rc_act_q && (j_q <= rc_j_q + KfBits'(1));
     rd_tp   = tp_ok;
-    ra_k    = rd_r ? rp_k_q : rdiag_col_q;
+    ra_k    = rd_r ? rp_k_q : rc_c_q;
   end
 
   assign bn_re_o   = rd_r || rd_diag;
-  assign bn_addr_o = bn_base_q + BnAddrBits'(word_off(rd_r ? RdR : RdDiag, ra_k,
-                                                      rd_r ? rp_c_q : rdiag_col_q, last_q));
+  assign bn_addr_o = (rd_r ? bn_base_q : rc_base_q) +
+                     BnAddrBits'(word_off(rd_r ? RdR : RdDiag, ra_k, rd_r ? rp_c_q : rc_c_q,
+                                          rd_r ? last_q : rc_last_q));
   assign tp_re_o   = rd_tp;
   assign tp_addr_o = tp_base_q + BnAddrBits'(word_off((tp_q == TpT) ? RdT : RdD, tp_k_q,
                                                       tp_c_q, tp_last_q));
 
   // ---------------------------------------------------------------------------
   // Multiplies: the word read times its delta. The first product of a sweep meets its
-  // quotient at the divide's output.
+  // delta at the delta multiply's output.
   // ---------------------------------------------------------------------------
   logic r_bypass;
   always_comb begin
-    r_bypass        = ra_vld_q && !ra_diag_q && div_out_valid && div_tag_out.c == ra_c_q;
+    r_bypass        = ra_vld_q && !ra_diag_q && dm_out_valid && dm_tag_out.c == ra_c_q;
     mul_in_valid[0] = ra_vld_q && !ra_diag_q;
     mul_a[0]        = bn_data_i;
-    mul_b[0]        = r_bypass ? div_value : dl_q[ra_c_q];
+    mul_b[0]        = r_bypass ? dm_value : dl_q[ra_c_q];
     mul_tag_in[0]   = {ra_bank_q, ra_k_q};
     mul_in_valid[1] = rb_vld_q && !rb_d_q;
     mul_a[1]        = tp_data_i;
@@ -322,24 +364,29 @@ module fga_bsub #(
   end
 
   // ---------------------------------------------------------------------------
-  // Divide: acc_c / R_cc once every term of acc_c is in; acc_c from an add's output when
-  // it lands this cycle
+  // Reciprocals: 1 / R_cc as each divisor arrives on port A. Delta: acc_c * (1 / R_cc)
+  // once every term of acc_c is in; acc_c from an add's output when it lands this cycle
   // ---------------------------------------------------------------------------
   logic [1:0] acc_land;
-  logic       acc_fin, div_ok;
+  logic       acc_fin, dm_ok;
   always_comb begin
+    div_in_valid    = ra_vld_q && ra_diag_q;
+    div_b           = bn_data_i;
+    div_tag_in.zd   = (bn_data_i[30:0] == 31'd0);
+    div_tag_in.bank = ra_rc_bank_q;
+    div_tag_in.c    = ra_c_q;
     for (int p = 0; p < 2; p++)
       acc_land[p] = add_out_valid[p] && add_tag_out[p] == {j_q[0], c_q};
     // Every term read: the T program's (d, T) and the R program's from column c + 1.
     acc_fin  = tp_past(c_q, tp_q, tp_j_q, tp_c_q, tp_k_q, j_q, last_q, tp_c_final) &&
                !(rp_act_q && rp_k_q == c_q) && (!pend_q[{j_q[0], c_q}] || acc_land != 2'b00);
-    div_ok        = sw_q == SwDiv && acc_fin && rdiag_vld_q;
-    div_in_valid  = div_ok;
-    div_a         = acc_land[0] ? add_result[0] :
-                    acc_land[1] ? add_result[1] : acc_q[{j_q[0], c_q}];
-    div_b         = rdiag_q;
-    div_tag_in.zd = (rdiag_q[30:0] == 31'd0);
-    div_tag_in.c  = c_q;
+    dm_ok        = sw_q == SwDelta && acc_fin && rinv_vld_q[{j_q[0], c_q}];
+    dm_in_valid  = dm_ok;
+    dm_a         = acc_land[0] ? add_result[0] :
+                   acc_land[1] ? add_result[1] : acc_q[{j_q[0], c_q}];
+    dm_b         = rinv_q[{j_q[0], c_q}];
+    dm_tag_in.zd = rzd_q[{j_q[0], c_q}];
+    dm_tag_in.c  = c_q;
   end
 
   // ---------------------------------------------------------------------------
@@ -357,9 +404,12 @@ module fga_bsub #(
     rp_act_d    = rp_act_q;
     rp_c_d      = rp_c_q;
     rp_k_d      = rp_k_q;
-    rdiag_req_d = rdiag_req_q;
-    rdiag_col_d = rdiag_col_q;
-    rdiag_vld_d = rdiag_vld_q;
+    rc_act_d    = rc_act_q;
+    rc_j_d      = rc_j_q;
+    rc_base_d   = rc_base_q;
+    rc_last_d   = rc_last_q;
+    rc_c_d      = rc_c_q;
+    rinv_vld_d  = rinv_vld_q;
     tp_d        = tp_q;
     tp_last_d   = tp_last_q;
     tp_j_d      = tp_j_q;
@@ -375,14 +425,15 @@ module fga_bsub #(
 
     // Landings first, then starts: an operation that starts sets its accumulator pending.
     if (rb_vld_q && rb_d_q) pend_d[{rb_bank_q, rb_k_q}] = 1'b0;
-    if (ra_vld_q && ra_diag_q) rdiag_vld_d = 1'b1;
     for (int p = 0; p < 2; p++) begin
       if (add_out_valid[p]) pend_d[add_tag_out[p]] = 1'b0;
       if (mul_out_valid[p]) flags_d = flags_d | mul_flags[p];
       if (add_out_valid[p]) flags_d = flags_d | add_flags[p];
     end
     if (div_out_valid && !div_tag_out.zd) flags_d = flags_d | div_status;
-    if (div_out_valid) prod_d[div_tag_out.c] = 1'b1;
+    if (div_out_valid) rinv_vld_d[{div_tag_out.bank, div_tag_out.c}] = 1'b1;
+    if (dm_out_valid && !dm_tag_out.zd) flags_d = flags_d | dm_status;
+    if (dm_out_valid) prod_d[dm_tag_out.c] = 1'b1;
     if (rd_r) pend_d[{j_q[0], rp_k_q}] = 1'b1;
     if (rd_tp) pend_d[{tp_j_q[0], tp_k_q}] = 1'b1;
 
@@ -391,7 +442,21 @@ module fga_bsub #(
       rp_k_d = rp_k_q - 4'd1;
       if (rp_k_q == 4'd0) rp_act_d = 1'b0;
     end
-    if (rd_diag) rdiag_req_d = 1'b0;
+    if (rd_diag) begin
+      rinv_vld_d[{rc_j_q[0], rc_c_q}] = 1'b0;
+      rc_c_d = rc_c_q - 4'd1;
+      if (rc_c_q == 4'd0) begin
+        rc_c_d = 4'(N - 1);
+        if (rc_j_q == '0) begin
+          rc_act_d = 1'b0;
+        end else begin
+          // The next keyframe down, an inner one.
+          rc_j_d    = rc_j_q - KfBits'(1);
+          rc_base_d = rc_base_q - BnAddrBits'(fga_pkg::BN_STRIDE);
+          rc_last_d = 1'b0;
+        end
+      end
+    end
     if (rd_tp) begin
       tp_k_d = tp_k_q - 4'd1;
       if (tp_k_q == 4'd0) begin
@@ -413,14 +478,10 @@ module fga_bsub #(
       end
     end
 
-    // Divide.
-    if (div_ok) begin
-      rdiag_vld_d = 1'b0;
-      if (div_tag_in.zd) zdiag_d = 1'b1;
-      if (c_q != 4'd0) begin
-        rdiag_req_d = 1'b1;
-        rdiag_col_d = c_q - 4'd1;
-      end
+    // Delta: the reciprocal is used once (a later keyframe of this parity reads its own).
+    if (dm_ok) begin
+      rinv_vld_d[{j_q[0], c_q}] = 1'b0;
+      if (dm_tag_in.zd) zdiag_d = 1'b1;
     end
 
     unique case (sw_q)
@@ -436,9 +497,12 @@ module fga_bsub #(
           dl_base_d   = DlAddrBits'((32'(keyframes_i) - 32'd1) * N);
           c_d         = 4'(N - 1);
           prod_d      = '0;
-          rdiag_req_d = 1'b1;
-          rdiag_col_d = 4'(N - 1);
-          rdiag_vld_d = 1'b0;
+          rc_act_d    = 1'b1;
+          rc_j_d      = keyframes_i - KfBits'(1);
+          rc_base_d   = BnAddrBits'((32'(keyframes_i) - 32'd1) * fga_pkg::BN_STRIDE);
+          rc_last_d   = 1'b1;
+          rc_c_d      = 4'(N - 1);
+          rinv_vld_d  = '0;
           tp_d        = TpD;
           tp_last_d   = 1'b1;
           tp_j_d      = keyframes_i - KfBits'(1);
@@ -446,18 +510,18 @@ module fga_bsub #(
           tp_k_d      = 4'(N - 1);
           if (keyframes_i == '0) begin
             sw_d        = SwFinish;
-            rdiag_req_d = 1'b0;
+            rc_act_d    = 1'b0;
             tp_d        = TpDone;
           end else begin
-            sw_d = SwDiv;
+            sw_d = SwDelta;
           end
         end
       end
-      SwDiv: begin
-        if (div_ok) begin
+      SwDelta: begin
+        if (dm_ok) begin
           sw_d   = (c_q == 4'd0) ? SwEnd : SwWait;
-          // The R program's first read goes out one cycle before the quotient.
-          wait_d = 4'(fga_pkg::QR_DIV_LAT - 3);
+          // The R program's first read goes out one cycle before the delta.
+          wait_d = 4'(fga_pkg::QR_MUL_LAT - 3);
         end
       end
       SwWait: begin
@@ -469,24 +533,22 @@ module fga_bsub #(
           rp_c_d   = c_q;
           rp_k_d   = c_q - 4'd1;
           c_d      = c_q - 4'd1;
-          sw_d     = SwDiv;
+          sw_d     = SwDelta;
         end
       end
       SwEnd: begin
-        if (div_out_valid) begin
+        if (dm_out_valid) begin
           if (j_q == '0) begin
             sw_d = SwFinish;
           end else begin
             // Next keyframe, an inner one.
-            sw_d        = SwDiv;
+            sw_d        = SwDelta;
             last_d      = 1'b0;
             j_d         = j_q - KfBits'(1);
             bn_base_d   = bn_base_q - BnAddrBits'(fga_pkg::BN_STRIDE);
             dl_base_d   = dl_base_q - DlAddrBits'(N);
             c_d         = 4'(N - 1);
             prod_d      = '0;
-            rdiag_req_d = 1'b1;
-            rdiag_col_d = 4'(N - 1);
           end
         end
       end
@@ -515,9 +577,12 @@ module fga_bsub #(
       rp_act_q    <= 1'b0;
       rp_c_q      <= '0;
       rp_k_q      <= '0;
-      rdiag_req_q <= 1'b0;
-      rdiag_col_q <= '0;
-      rdiag_vld_q <= 1'b0;
+      rc_act_q    <= 1'b0;
+      rc_j_q      <= '0;
+      rc_base_q   <= '0;
+      rc_last_q   <= 1'b0;
+      rc_c_q      <= '0;
+      rinv_vld_q  <= '0;
       tp_q        <= TpDone;
       tp_last_q   <= 1'b0;
       tp_j_q      <= '0;
@@ -528,6 +593,7 @@ module fga_bsub #(
       ra_vld_q    <= 1'b0;
       ra_diag_q   <= 1'b0;
       ra_bank_q   <= 1'b0;
+      ra_rc_bank_q <= 1'b0;
       ra_k_q      <= '0;
       ra_c_q      <= '0;
       rb_vld_q    <= 1'b0;
@@ -554,9 +620,12 @@ module fga_bsub #(
       rp_act_q    <= rp_act_d;
       rp_c_q      <= rp_c_d;
       rp_k_q      <= rp_k_d;
-      rdiag_req_q <= rdiag_req_d;
-      rdiag_col_q <= rdiag_col_d;
-      rdiag_vld_q <= rdiag_vld_d;
+      rc_act_q    <= rc_act_d;
+      rc_j_q      <= rc_j_d;
+      rc_base_q   <= rc_base_d;
+      rc_last_q   <= rc_last_d;
+      rc_c_q      <= rc_c_d;
+      rinv_vld_q  <= rinv_vld_d;
       tp_q        <= tp_d;
       tp_last_q   <= tp_last_d;
       tp_j_q      <= tp_j_d;
@@ -567,8 +636,9 @@ module fga_bsub #(
       ra_vld_q    <= rd_r || rd_diag;
       ra_diag_q   <= !rd_r;
       ra_bank_q   <= j_q[0];
+      ra_rc_bank_q <= rc_j_q[0];
       ra_k_q      <= ra_k;
-      ra_c_q      <= rd_r ? rp_c_q : rdiag_col_q;
+      ra_c_q      <= rd_r ? rp_c_q : rc_c_q;
       rb_vld_q    <= rd_tp;
       rb_d_q      <= tp_q != TpT;
       rb_bank_q   <= tp_j_q[0];
@@ -579,18 +649,21 @@ module fga_bsub #(
       cyc_q       <= cyc_d;
       cycles_q    <= cycles_d;
       done_q      <= done_d;
-      dl_we_q     <= div_out_valid;
-      dl_addr_q   <= dl_base_q + DlAddrBits'(div_tag_out.c);
+      dl_we_q     <= dm_out_valid;
+      dl_addr_q   <= dl_base_q + DlAddrBits'(dm_tag_out.c);
     end
   end
 
   // Wide datapath registers: not reset (the benches start them random).
   always_ff @(posedge clk_i) begin
     if (rb_vld_q && rb_d_q) acc_q[{rb_bank_q, rb_k_q}] <= tp_data_i;
-    if (ra_vld_q && ra_diag_q) rdiag_q <= bn_data_i;
     for (int p = 0; p < 2; p++) if (add_out_valid[p]) acc_q[add_tag_out[p]] <= add_result[p];
-    if (div_out_valid) dl_q[div_tag_out.c] <= div_value;
-    dl_data_q <= div_value;
+    if (div_out_valid) begin
+      rinv_q[{div_tag_out.bank, div_tag_out.c}] <= div_result;
+      rzd_q[{div_tag_out.bank, div_tag_out.c}]  <= div_tag_out.zd;
+    end
+    if (dm_out_valid) dl_q[dm_tag_out.c] <= dm_value;
+    dl_data_q <= dm_value;
   end
 
   assign busy_o      = (sw_q != SwIdle);
@@ -619,15 +692,18 @@ module fga_bsub #(
         if (rb_vld_q && rb_d_q && add_out_valid[p]) assert (add_tag_out[p] != {rb_bank_q, rb_k_q});
       // The T program writes the next keyframe's bank, the R program the swept one's.
       if (rd_tp && tp_j_q != j_q) assert (tp_j_q[0] != j_q[0]);
-      // Only the first product of a column can meet its quotient at the divide's output;
+      // Only the first product of a column can meet its delta at the multiply's output;
       // the later ones find it in dl_q.
       if (r_bypass) assert (ra_k_q == ra_c_q - 4'd1);
-      // A column's R program ends before the next one starts.
-      if (sw_q == SwWait && wait_q == 4'd0) assert (!rp_act_q);
-      // The divisor is read before it is needed and not overwritten before the divide.
-      if (ra_vld_q && ra_diag_q) assert (!rdiag_vld_q);
-      // The divide result lands where the control expects it.
-      if (div_out_valid && sw_q == SwEnd) assert (div_tag_out.c == 4'd0);
+      // An R product that does not meet its delta at the multiply's output finds it in
+      // dl_q (its R program started late: the previous one was still reading).
+      if (ra_vld_q && !ra_diag_q && !r_bypass) assert (prod_q[ra_c_q]);
+      // A divisor read never takes the bank of the keyframe being swept, but at its start.
+      if (rd_diag) assert (rc_j_q == j_q || rc_j_q[0] != j_q[0]);
+      // A reciprocal is read by the delta multiply only once it has landed.
+      if (dm_ok) assert (!(div_out_valid && {div_tag_out.bank, div_tag_out.c} == {j_q[0], c_q}));
+      // The delta lands where the control expects it.
+      if (dm_out_valid && sw_q == SwEnd) assert (dm_tag_out.c == 4'd0);
     end
   end
 
