@@ -365,6 +365,20 @@ module fga_qr_engine #(
                   (last < k) ? 64'd0 : (pk & rows_from(k));
   end
 
+  // Of the last two blocks loaded, the older one's Evaluate thread goes first while it
+  // is eliminated (in a chain the younger block waits for the older one's rows).
+  logic [CtxBits-1:0] ld_last_q, ld_prev_q, ev_prio;
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      ld_last_q <= '0;
+      ld_prev_q <= '0;
+    end else if (ld_hdr) begin
+      ld_last_q <= ld_ctx;
+      ld_prev_q <= ld_last_q;
+    end
+  end
+  assign ev_prio = working[ld_prev_q] ? ld_prev_q : ld_last_q;
+
   fga_qr_evaluate #(
     .Threads(Contexts),
     .ColBits(ColBits)
@@ -380,6 +394,7 @@ module fga_qr_engine #(
     .rows_i     (ev_rows),
     .pat_i      (ev_pat),
     .pend_i     (pend_flat),
+    .prio_i     (ev_prio),
     .aux_req_o  (ev_aux_req),
     .aux_addr_o (ev_aux_addr),
     .aux_col_o  (ev_aux_col),

@@ -15,9 +15,10 @@
 // Residual mode: s = sumsq of the given rows of the given column, relative row index
 // r - k (k = n_elim), +0 when there is no row.
 //
-// One lane operation issues per cycle (the lowest-numbered thread that can go), with
-// the Update units' readiness rules (fga_qr_update); the lane's partial bank is the
-// thread's. The square root and the divide take one operand per cycle each.
+// One lane operation issues per cycle (the thread prio_i first, then a tree or scalar op
+// before a pivot read, the lowest-numbered thread first), with the Update units'
+// readiness rules (fga_qr_update); the lane's partial bank is the thread's. The square
+// root and the divide take one operand per cycle each.
 module fga_qr_evaluate #(
   parameter int unsigned Threads = 4,  // = the engine's Contexts
   parameter int unsigned ColBits = 5,
@@ -36,6 +37,7 @@ module fga_qr_evaluate #(
   input  logic [63:0]          rows_i,   // rows read: S, or the residual rows
   input  logic [63:0]          pat_i,    // the column's pattern: rows outside read as +0
   input  logic [Threads*64-1:0] pend_i,  // per context: rows whose update has not landed
+  input  logic [TBits-1:0]     prio_i,   // the thread that goes first (the oldest block)
   // Shared bank read port (this unit has priority)
   output logic                 aux_req_o,
   output logic [TBits+5:0]     aux_addr_o,
@@ -149,6 +151,7 @@ module fga_qr_evaluate #(
   logic [31:0]       opa [Threads];
   logic [31:0]       opb [Threads];
   logic [1:0]        rid [Threads];
+  logic              add_wait [Threads];  // an adder op held by a pivot read's multiply
   logic              want_sqrt [Threads];
   logic              want_div [Threads];
   logic              want_pub [Threads];
@@ -168,6 +171,7 @@ module fga_qr_evaluate #(
       qa[t]   = ab[2*KBits-1:KBits];
       qb[t]   = ab[KBits-1:0];
       can[t]  = 1'b0;
+      add_wait[t] = 1'b0;
       op[t]   = fga_pkg::LaneNop;
       opa[t]  = x0_q[t];
       opb[t]  = alpha_q[t];
@@ -192,10 +196,13 @@ module fga_qr_evaluate #(
           op[t]  = fga_pkg::LaneTree;
           can[t] = rdy_q[t*K + 32'(qa[t])] <= 4'd1 && rdy_q[t*K + 32'(qb[t])] <= 4'd1 &&
                    !addhist_q[MulSlack-1];
+          add_wait[t] = rdy_q[t*K + 32'(qa[t])] <= 4'd1 && rdy_q[t*K + 32'(qb[t])] <= 4'd1 &&
+                        addhist_q[MulSlack-1];
         end
         EV0: begin
           op[t]  = fga_pkg::LaneAdd;
           can[t] = !addhist_q[MulSlack-1];
+          add_wait[t] = addhist_q[MulSlack-1];
         end
         EMulP: begin
           // Its result would leave with that of an add issued ResGap cycles before.
@@ -209,17 +216,25 @@ module fga_qr_evaluate #(
           opb[t] = p_q[t];
           rid[t] = IdQ;
           can[t] = !addhist_q[MulSlack-1];
+          add_wait[t] = addhist_q[MulSlack-1];
         end
         default: ;
       endcase
     end
   end
 
-  // One lane operation, one square root, one divide and one publication per cycle:
-  // the lowest-numbered thread that wants each.
+  // One lane operation, one square root, one divide and one publication per cycle.
+  // On the lane, the thread prio_i goes first: of two blocks of a chain the younger
+  // waits for the older one's rows. Then a tree or scalar op of another thread (one
+  // step of its chain), then another thread's pivot read (the reads stream in as rows
+  // land), the lowest-numbered thread first. An adder op whose slot a pivot read's
+  // multiply takes (decided MulSlack cycles before), and a v_0 waiting for the v
+  // buffer's write port, hold the other threads' pivot reads until they have gone, and
+  // the first thread's too if they are its own.
   logic             go, sqrt_go, div_go, pub_go, v0_go;
   logic [TBits-1:0] who, sqrt_who, div_who, pub_who, v0_who;
   logic             dot_now;  // the issue register holds a pivot read (v buffer write)
+  logic             hold_all, hold_other;
 
   always_comb begin
     go = 1'b0;       who = '0;
@@ -227,8 +242,21 @@ module fga_qr_evaluate #(
     div_go = 1'b0;   div_who = '0;
     pub_go = 1'b0;   pub_who = '0;
     v0_go = 1'b0;    v0_who = '0;
+    hold_all   = v0_pend_q[prio_i] || add_wait[prio_i];
+    hold_other = |v0_pend_q;
+    for (int t = 0; t < Threads; t++) if (add_wait[t]) hold_other = 1'b1;
     for (int t = Threads - 1; t >= 0; t--) begin
-      if (can[t])       begin go = 1'b1;      who = TBits'(t);      end
+      if (can[t] && op[t] == fga_pkg::LaneDot && !hold_other) begin
+        go = 1'b1; who = TBits'(t);
+      end
+    end
+    for (int t = Threads - 1; t >= 0; t--) begin
+      if (can[t] && op[t] != fga_pkg::LaneDot) begin go = 1'b1; who = TBits'(t); end
+    end
+    if (can[prio_i] && (op[prio_i] != fga_pkg::LaneDot || !hold_all)) begin
+      go = 1'b1; who = prio_i;
+    end
+    for (int t = Threads - 1; t >= 0; t--) begin
       if (want_sqrt[t]) begin sqrt_go = 1'b1; sqrt_who = TBits'(t); end
       if (want_div[t])  begin div_go = 1'b1;  div_who = TBits'(t);  end
       if (want_pub[t])  begin pub_go = 1'b1;  pub_who = TBits'(t);  end
