@@ -18,16 +18,18 @@
 //              one cycle before delta_c leaves its multiply (the R product takes it from
 //              there); the next delta's multiply takes acc from the add's output. Per
 //              column: 3 (delta) + 3 (R product) + 4 (subtract).
-//   T program  keyframe j-1's accumulators, formed while keyframe j is swept: acc_k = d_k
-//              (15 reads), then acc_k -= T_kc * delta_{j,c} for c = 14 down to 0 (as the
-//              deltas appear), k = 14 down to 0 within each c.
+//   T programs keyframe j-1's accumulators, formed while keyframe j is swept, program h
+//              (0, 1) on the rows k = h mod 2: acc_k = d_k (k = 14 - h down to h), then
+//              acc_k -= T_kc * delta_{j,c} for c = 14 down to 0 (as the deltas appear),
+//              k = 14 - h down to h in steps of 2 within each c.
 // Two accumulator banks (keyframe parity) hold the swept keyframe's and the next one's.
 // Port A (bn_*) serves the R program, then the divisors, and pipe 0 takes its products;
-// port B (tp_*) serves the T program and pipe 1 its products. So a keyframe costs
-// max(15 columns of 10 cycles, 240 T-program words, 120 port-A words). An R product for
-// row k waits until the T program has read row k's last T word, and the delta of column
-// c for every term of acc_c and for 1 / R_cc: the order per accumulator is d, the T part
-// in decreasing c, the R part in decreasing c.
+// ports B and C (tp_*[0], tp_*[1]) serve the T programs of the even and the odd rows,
+// pipes 1 and 2 their products. So a keyframe costs max(15 columns of 10 cycles (a
+// column c >= 10 waits for the c words of its R program), 128 words on port B, 120 on
+// port A). An R product for row k waits until row k's T program has read its last T
+// word, and the delta of column c for every term of acc_c and for 1 / R_cc: the order
+// per accumulator is d, the T part in decreasing c, the R part in decreasing c.
 //
 // Hazards are tracked, not assumed: pend_q[{bank, k}] is set when an operation that
 // writes that accumulator is read and cleared when it lands; nothing reads or starts on a
@@ -49,10 +51,10 @@ module fga_bsub #(
   output logic                  bn_re_o,
   output logic [BnAddrBits-1:0] bn_addr_o,
   input  logic [31:0]           bn_data_i,
-  // Port B: the T program's words (d and T)
-  output logic                  tp_re_o,
-  output logic [BnAddrBits-1:0] tp_addr_o,
-  input  logic [31:0]           tp_data_i,
+  // Ports B and C ([0], [1]): the T programs' words (d and T) of the even and odd rows
+  output logic [1:0]              tp_re_o,
+  output logic [2*BnAddrBits-1:0] tp_addr_o,
+  input  logic [63:0]             tp_data_i,
   output logic                  dl_we_o,
   output logic [DlAddrBits-1:0] dl_addr_o,
   output logic [31:0]           dl_data_o,
@@ -87,8 +89,8 @@ module fga_bsub #(
   } sweep_e;
 
   typedef enum logic [1:0] {
-    TpD,       // d_k reads, k = 14 down to 0
-    TpT,       // T_kc reads, c = 14 down to 0 (mutant ORDER: 0 up to 14), k = 14 down to 0
+    TpD,       // d_k reads, k = 14 - h down to h (program h, steps of 2)
+    TpT,       // T_kc reads, c = 14 down to 0 (mutant ORDER: 0 up to 14), k as for d
     TpDone     // no keyframe left
   } tprog_e;
 
@@ -142,20 +144,27 @@ module fga_bsub #(
   logic                  rc_last_q, rc_last_d;
   logic [3:0]            rc_c_q, rc_c_d;
   logic [31:0]           rinv_vld_q, rinv_vld_d;  // {keyframe parity, c}: 1 / R_cc in rinv_q
-  // T program (keyframe tp_j_q).
-  tprog_e                tp_q, tp_d;
-  logic                  tp_last_q, tp_last_d;  // tp_j_q = N-1: d reads only
-  logic [KfBits-1:0]     tp_j_q, tp_j_d;
-  logic [BnAddrBits-1:0] tp_base_q, tp_base_d;
-  logic [3:0]            tp_c_q, tp_c_d;
-  logic [3:0]            tp_k_q, tp_k_d;
+  // T programs h = 0, 1 (keyframe tp_j_q[h]).
+  tprog_e                tp_q [2];
+  tprog_e                tp_d [2];
+  logic                  tp_last_q [2];  // tp_j_q = N-1: d reads only
+  logic                  tp_last_d [2];
+  logic [KfBits-1:0]     tp_j_q [2];
+  logic [KfBits-1:0]     tp_j_d [2];
+  logic [BnAddrBits-1:0] tp_base_q [2];
+  logic [BnAddrBits-1:0] tp_base_d [2];
+  logic [3:0]            tp_c_q [2];
+  logic [3:0]            tp_c_d [2];
+  logic [3:0]            tp_k_q [2];
+  logic [3:0]            tp_k_d [2];
   // Accumulators: {bank = keyframe parity, row} (row 15 unused).
   logic [31:0]           pend_q, pend_d;
-  // The words on bn_data_i (ra_*: an R word or a divisor) and tp_data_i (rb_*: d or T).
+  // The words on bn_data_i (ra_*: an R word or a divisor) and tp_data_i (rb_*[h]: d or T).
   logic                  ra_vld_q, ra_diag_q, ra_bank_q, ra_rc_bank_q;
   logic [3:0]            ra_k_q, ra_c_q;
-  logic                  rb_vld_q, rb_d_q, rb_bank_q;
-  logic [3:0]            rb_k_q, rb_c_q;
+  logic [1:0]            rb_vld_q, rb_d_q, rb_bank_q;
+  logic [3:0]            rb_k_q [2];
+  logic [3:0]            rb_c_q [2];
   logic [4:0]            flags_q, flags_d;
   logic                  zdiag_q, zdiag_d;
   logic [31:0]           cyc_q, cyc_d, cycles_q, cycles_d;
@@ -185,20 +194,21 @@ module fga_bsub #(
     logic [3:0] c;
   } dm_tag_t;
 
-  // Pipe p (0: the R program's products, 1: the T program's): the word read times its
+  // Pipe p (0: the R program's products, 1 + h: T program h's): the word read times its
   // delta, subtracted from its accumulator as it leaves the multiply. Tags {bank, k}.
-  logic [1:0]  mul_in_valid, mul_out_valid, add_out_valid;
-  logic [31:0] mul_a [2];
-  logic [31:0] mul_b [2];
-  logic [31:0] mul_result [2];
-  logic [31:0] add_result [2];
-  logic [4:0]  mul_tag_in [2];
-  logic [4:0]  mul_tag_out [2];
-  logic [4:0]  add_tag_out [2];
-  logic [4:0]  mul_flags [2];
-  logic [4:0]  add_flags [2];
+  localparam int unsigned Pipes = 3;
+  logic [Pipes-1:0] mul_in_valid, mul_out_valid, add_out_valid;
+  logic [31:0] mul_a [Pipes];
+  logic [31:0] mul_b [Pipes];
+  logic [31:0] mul_result [Pipes];
+  logic [31:0] add_result [Pipes];
+  logic [4:0]  mul_tag_in [Pipes];
+  logic [4:0]  mul_tag_out [Pipes];
+  logic [4:0]  add_tag_out [Pipes];
+  logic [4:0]  mul_flags [Pipes];
+  logic [4:0]  add_flags [Pipes];
 
-  for (genvar p = 0; p < 2; p++) begin : g_pipe
+  for (genvar p = 0; p < Pipes; p++) begin : g_pipe
     fga_pkg::fp_status_t mul_status, add_status;
 
     fga_fp_mul #(
@@ -288,7 +298,8 @@ module fga_bsub #(
   assign dm_value = dm_tag_out.zd ? fga_pkg::FP_POS_ZERO : dm_result;
 
   // ---------------------------------------------------------------------------
-  // Order: has the T program read every word of row `row` of the swept keyframe?
+  // Order: has row `row`'s T program (h = row mod 2) read every word of that row of the
+  // swept keyframe?
   // ---------------------------------------------------------------------------
   logic [3:0] tp_c_first, tp_c_final;
   assign tp_c_first = mut_order ? 4'd0 : 4'(N - 1);
@@ -304,7 +315,8 @@ module fga_bsub #(
   endfunction
 
   // ---------------------------------------------------------------------------
-  // Memory reads: port A the R program, then the next divisor; port B the T program
+  // Memory reads: port A the R program, then the next divisor; ports B and C the T
+  // programs
   // ---------------------------------------------------------------------------
   // Offset in keyframe j's block of the word a read of `kind` names: row k, column c
   // (R_kc, T_kc) or d_k.
@@ -317,24 +329,27 @@ module fga_bsub #(
     endcase
   endfunction
 
-  logic       rd_r, rd_diag, rd_tp, tp_ok, r_ok;
+  logic       rd_r, rd_diag, r_ok;
+  logic [1:0] rd_tp;
   logic [3:0] ra_k;
 
   always_comb begin
     // R_kc * delta_c goes after row k's T part.
-    r_ok = tp_past(rp_k_q, tp_q, tp_j_q, tp_c_q, tp_k_q, j_q, last_q, tp_c_final);
-    unique case (tp_q)
-      // d_k into a bank the sweep has left.
-      TpD:     tp_ok = (j_q <= tp_j_q + KfBits'(1)) && !pend_q[{tp_j_q[0], tp_k_q}];
-      // T_kc once delta_{j+1,c} is known (mutant ORDER: all of delta_{j+1}).
-      TpT:     tp_ok = ((j_q == tp_j_q + KfBits'(1) && prod_q[tp_c_q] && !mut_order) ||
-                        j_q == tp_j_q) && !pend_q[{tp_j_q[0], tp_k_q}];
-      default: tp_ok = 1'b0;
-    endcase
-    rd_r    = rp_act_q && r_ok && !pend_q[{j_q[0], rp_k_q}];
+    r_ok = tp_past(rp_k_q, tp_q[rp_k_q[0]], tp_j_q[rp_k_q[0]], tp_c_q[rp_k_q[0]],
+                   tp_k_q[rp_k_q[0]], j_q, last_q, tp_c_final);
+    for (int h = 0; h < 2; h++) begin
+      unique case (tp_q[h])
+        // d_k into a bank the sweep has left.
+        TpD:     rd_tp[h] = (j_q <= tp_j_q[h] + KfBits'(1)) && !pend_q[{tp_j_q[h][0], tp_k_q[h]}];
+        // T_kc once delta_{j+1,c} is known (mutant ORDER: all of delta_{j+1}).
+        TpT:     rd_tp[h] = ((j_q == tp_j_q[h] + KfBits'(1) && prod_q[tp_c_q[h]] && !mut_order) ||
+                             j_q == tp_j_q[h]) && !pend_q[{tp_j_q[h][0], tp_k_q[h]}];
+        default: rd_tp[h] = 1'b0;
+      endcase
+    end
+ rd_r    = rp_act_q && r_ok && !pend_q[{j_q[0], rp_k_q}];
     // Keyframe rc_j's divisors once its bank is free: keyframe rc_j + 2 is swept.
     rd_diag = !rd_r && rc_act_q && (j_q <= rc_j_q + KfBits'(1));
-    rd_tp   = tp_ok;
     ra_k    = rd_r ? rp_k_q : rc_c_q;
   end
 
@@ -342,9 +357,12 @@ module fga_bsub #(
   assign bn_addr_o = (rd_r ? bn_base_q : rc_base_q) +
                      BnAddrBits'(word_off(rd_r ? RdR : RdDiag, ra_k, rd_r ? rp_c_q : rc_c_q,
                                           rd_r ? last_q : rc_last_q));
-  assign tp_re_o   = rd_tp;
-  assign tp_addr_o = tp_base_q + BnAddrBits'(word_off((tp_q == TpT) ? RdT : RdD, tp_k_q,
-                                                      tp_c_q, tp_last_q));
+  assign tp_re_o = rd_tp;
+  for (genvar h = 0; h < 2; h++) begin : g_tp_addr
+    assign tp_addr_o[h*BnAddrBits +: BnAddrBits] =
+        tp_base_q[h] + BnAddrBits'(word_off((tp_q[h] == TpT) ? RdT : RdD, tp_k_q[h],
+                                            tp_c_q[h], tp_last_q[h]));
+  end
 
   // ---------------------------------------------------------------------------
   // Multiplies: the word read times its delta. The first product of a sweep meets its
@@ -357,17 +375,19 @@ module fga_bsub #(
     mul_a[0]        = bn_data_i;
     mul_b[0]        = r_bypass ? dm_value : dl_q[ra_c_q];
     mul_tag_in[0]   = {ra_bank_q, ra_k_q};
-    mul_in_valid[1] = rb_vld_q && !rb_d_q;
-    mul_a[1]        = tp_data_i;
-    mul_b[1]        = mut_stale ? fga_pkg::FP_POS_ZERO : dl_q[rb_c_q];
-    mul_tag_in[1]   = {rb_bank_q, rb_k_q};
+    for (int h = 0; h < 2; h++) begin
+      mul_in_valid[1+h] = rb_vld_q[h] && !rb_d_q[h];
+      mul_a[1+h]        = tp_data_i[h*32 +: 32];
+      mul_b[1+h]        = mut_stale ? fga_pkg::FP_POS_ZERO : dl_q[rb_c_q[h]];
+      mul_tag_in[1+h]   = {rb_bank_q[h], rb_k_q[h]};
+    end
   end
 
   // ---------------------------------------------------------------------------
   // Reciprocals: 1 / R_cc as each divisor arrives on port A. Delta: acc_c * (1 / R_cc)
   // once every term of acc_c is in; acc_c from an add's output when it lands this cycle
   // ---------------------------------------------------------------------------
-  logic [1:0] acc_land;
+  logic [Pipes-1:0] acc_land;
   logic       acc_fin, dm_ok;
   always_comb begin
     div_in_valid    = ra_vld_q && ra_diag_q;
@@ -375,15 +395,17 @@ module fga_bsub #(
     div_tag_in.zd   = (bn_data_i[30:0] == 31'd0);
     div_tag_in.bank = ra_rc_bank_q;
     div_tag_in.c    = ra_c_q;
-    for (int p = 0; p < 2; p++)
+    for (int p = 0; p < Pipes; p++)
       acc_land[p] = add_out_valid[p] && add_tag_out[p] == {j_q[0], c_q};
     // Every term read: the T program's (d, T) and the R program's from column c + 1.
-    acc_fin  = tp_past(c_q, tp_q, tp_j_q, tp_c_q, tp_k_q, j_q, last_q, tp_c_final) &&
-               !(rp_act_q && rp_k_q == c_q) && (!pend_q[{j_q[0], c_q}] || acc_land != 2'b00);
+    acc_fin  = tp_past(c_q, tp_q[c_q[0]], tp_j_q[c_q[0]], tp_c_q[c_q[0]], tp_k_q[c_q[0]], j_q,
+                       last_q, tp_c_final) &&
+               !(rp_act_q && rp_k_q == c_q) && (!pend_q[{j_q[0], c_q}] || acc_land != '0);
     dm_ok        = sw_q == SwDelta && acc_fin && rinv_vld_q[{j_q[0], c_q}];
     dm_in_valid  = dm_ok;
     dm_a         = acc_land[0] ? add_result[0] :
-                   acc_land[1] ? add_result[1] : acc_q[{j_q[0], c_q}];
+                   acc_land[1] ? add_result[1] :
+                   acc_land[2] ? add_result[2] : acc_q[{j_q[0], c_q}];
     dm_b         = rinv_q[{j_q[0], c_q}];
     dm_tag_in.zd = rzd_q[{j_q[0], c_q}];
     dm_tag_in.c  = c_q;
@@ -410,12 +432,14 @@ module fga_bsub #(
     rc_last_d   = rc_last_q;
     rc_c_d      = rc_c_q;
     rinv_vld_d  = rinv_vld_q;
-    tp_d        = tp_q;
-    tp_last_d   = tp_last_q;
-    tp_j_d      = tp_j_q;
-    tp_base_d   = tp_base_q;
-    tp_c_d      = tp_c_q;
-    tp_k_d      = tp_k_q;
+    for (int h = 0; h < 2; h++) begin
+      tp_d[h]      = tp_q[h];
+      tp_last_d[h] = tp_last_q[h];
+      tp_j_d[h]    = tp_j_q[h];
+      tp_base_d[h] = tp_base_q[h];
+      tp_c_d[h]    = tp_c_q[h];
+      tp_k_d[h]    = tp_k_q[h];
+    end
     pend_d      = pend_q;
     flags_d     = flags_q;
     zdiag_d     = zdiag_q;
@@ -424,8 +448,9 @@ module fga_bsub #(
     done_d      = 1'b0;
 
     // Landings first, then starts: an operation that starts sets its accumulator pending.
-    if (rb_vld_q && rb_d_q) pend_d[{rb_bank_q, rb_k_q}] = 1'b0;
-    for (int p = 0; p < 2; p++) begin
+    for (int h = 0; h < 2; h++)
+      if (rb_vld_q[h] && rb_d_q[h]) pend_d[{rb_bank_q[h], rb_k_q[h]}] = 1'b0;
+    for (int p = 0; p < Pipes; p++) begin
       if (add_out_valid[p]) pend_d[add_tag_out[p]] = 1'b0;
       if (mul_out_valid[p]) flags_d = flags_d | mul_flags[p];
       if (add_out_valid[p]) flags_d = flags_d | add_flags[p];
@@ -435,7 +460,7 @@ module fga_bsub #(
     if (dm_out_valid && !dm_tag_out.zd) flags_d = flags_d | dm_status;
     if (dm_out_valid) prod_d[dm_tag_out.c] = 1'b1;
     if (rd_r) pend_d[{j_q[0], rp_k_q}] = 1'b1;
-    if (rd_tp) pend_d[{tp_j_q[0], tp_k_q}] = 1'b1;
+    for (int h = 0; h < 2; h++) if (rd_tp[h]) pend_d[{tp_j_q[h][0], tp_k_q[h]}] = 1'b1;
 
     // Reads.
     if (rd_r) begin
@@ -457,23 +482,26 @@ module fga_bsub #(
         end
       end
     end
-    if (rd_tp) begin
-      tp_k_d = tp_k_q - 4'd1;
-      if (tp_k_q == 4'd0) begin
-        tp_k_d = 4'(N - 1);
-        if (tp_q == TpD && !tp_last_q) begin
-          tp_d   = TpT;
-          tp_c_d = tp_c_first;
-        end else if (tp_q == TpT && tp_c_q != tp_c_final) begin
-          tp_c_d = mut_order ? tp_c_q + 4'd1 : tp_c_q - 4'd1;
-        end else if (tp_j_q == '0) begin
-          tp_d = TpDone;
-        end else begin
-          // The next keyframe down, an inner one.
-          tp_d      = TpD;
-          tp_last_d = 1'b0;
-          tp_j_d    = tp_j_q - KfBits'(1);
-          tp_base_d = tp_base_q - BnAddrBits'(fga_pkg::BN_STRIDE);
+    for (int h = 0; h < 2; h++) begin
+      if (rd_tp[h]) begin
+        tp_k_d[h] = tp_k_q[h] - 4'd2;
+        if (tp_k_q[h] == 4'(h)) begin
+          // The program's last row: the next pass.
+          tp_k_d[h] = 4'(N - 1 - h);
+          if (tp_q[h] == TpD && !tp_last_q[h]) begin
+            tp_d[h]   = TpT;
+            tp_c_d[h] = tp_c_first;
+          end else if (tp_q[h] == TpT && tp_c_q[h] != tp_c_final) begin
+            tp_c_d[h] = mut_order ? tp_c_q[h] + 4'd1 : tp_c_q[h] - 4'd1;
+          end else if (tp_j_q[h] == '0) begin
+            tp_d[h] = TpDone;
+          end else begin
+            // The next keyframe down, an inner one.
+            tp_d[h]      = TpD;
+            tp_last_d[h] = 1'b0;
+            tp_j_d[h]    = tp_j_q[h] - KfBits'(1);
+            tp_base_d[h] = tp_base_q[h] - BnAddrBits'(fga_pkg::BN_STRIDE);
+          end
         end
       end
     end
@@ -503,15 +531,16 @@ module fga_bsub #(
           rc_last_d   = 1'b1;
           rc_c_d      = 4'(N - 1);
           rinv_vld_d  = '0;
-          tp_d        = TpD;
-          tp_last_d   = 1'b1;
-          tp_j_d      = keyframes_i - KfBits'(1);
-          tp_base_d   = BnAddrBits'((32'(keyframes_i) - 32'd1) * fga_pkg::BN_STRIDE);
-          tp_k_d      = 4'(N - 1);
+          for (int h = 0; h < 2; h++) begin
+            tp_d[h]      = (keyframes_i == '0) ? TpDone : TpD;
+            tp_last_d[h] = 1'b1;
+            tp_j_d[h]    = keyframes_i - KfBits'(1);
+            tp_base_d[h] = BnAddrBits'((32'(keyframes_i) - 32'd1) * fga_pkg::BN_STRIDE);
+            tp_k_d[h]    = 4'(N - 1 - h);
+          end
           if (keyframes_i == '0) begin
             sw_d        = SwFinish;
             rc_act_d    = 1'b0;
-            tp_d        = TpDone;
           end else begin
             sw_d = SwDelta;
           end
@@ -583,12 +612,16 @@ module fga_bsub #(
       rc_last_q   <= 1'b0;
       rc_c_q      <= '0;
       rinv_vld_q  <= '0;
-      tp_q        <= TpDone;
-      tp_last_q   <= 1'b0;
-      tp_j_q      <= '0;
-      tp_base_q   <= '0;
-      tp_c_q      <= '0;
-      tp_k_q      <= '0;
+      for (int h = 0; h < 2; h++) begin
+        tp_q[h]      <= TpDone;
+        tp_last_q[h] <= 1'b0;
+        tp_j_q[h]    <= '0;
+        tp_base_q[h] <= '0;
+        tp_c_q[h]    <= '0;
+        tp_k_q[h]    <= '0;
+        rb_k_q[h]    <= '0;
+        rb_c_q[h]    <= '0;
+      end
       pend_q      <= '0;
       ra_vld_q    <= 1'b0;
       ra_diag_q   <= 1'b0;
@@ -596,11 +629,9 @@ module fga_bsub #(
       ra_rc_bank_q <= 1'b0;
       ra_k_q      <= '0;
       ra_c_q      <= '0;
-      rb_vld_q    <= 1'b0;
-      rb_d_q      <= 1'b0;
-      rb_bank_q   <= 1'b0;
-      rb_k_q      <= '0;
-      rb_c_q      <= '0;
+      rb_vld_q    <= '0;
+      rb_d_q      <= '0;
+      rb_bank_q   <= '0;
       flags_q     <= '0;
       zdiag_q     <= 1'b0;
       cyc_q       <= '0;
@@ -626,12 +657,18 @@ module fga_bsub #(
       rc_last_q   <= rc_last_d;
       rc_c_q      <= rc_c_d;
       rinv_vld_q  <= rinv_vld_d;
-      tp_q        <= tp_d;
-      tp_last_q   <= tp_last_d;
-      tp_j_q      <= tp_j_d;
-      tp_base_q   <= tp_base_d;
-      tp_c_q      <= tp_c_d;
-      tp_k_q      <= tp_k_d;
+      for (int h = 0; h < 2; h++) begin
+        tp_q[h]      <= tp_d[h];
+        tp_last_q[h] <= tp_last_d[h];
+        tp_j_q[h]    <= tp_j_d[h];
+        tp_base_q[h] <= tp_base_d[h];
+        tp_c_q[h]    <= tp_c_d[h];
+        tp_k_q[h]    <= tp_k_d[h];
+        rb_d_q[h]    <= tp_q[h] != TpT;
+        rb_bank_q[h] <= tp_j_q[h][0];
+        rb_k_q[h]    <= tp_k_q[h];
+        rb_c_q[h]    <= tp_c_q[h];
+      end
       pend_q      <= pend_d;
       ra_vld_q    <= rd_r || rd_diag;
       ra_diag_q   <= !rd_r;
@@ -640,10 +677,6 @@ module fga_bsub #(
       ra_k_q      <= ra_k;
       ra_c_q      <= rd_r ? rp_c_q : rc_c_q;
       rb_vld_q    <= rd_tp;
-      rb_d_q      <= tp_q != TpT;
-      rb_bank_q   <= tp_j_q[0];
-      rb_k_q      <= tp_k_q;
-      rb_c_q      <= tp_c_q;
       flags_q     <= flags_d;
       zdiag_q     <= zdiag_d;
       cyc_q       <= cyc_d;
@@ -656,8 +689,10 @@ module fga_bsub #(
 
   // Wide datapath registers: not reset (the benches start them random).
   always_ff @(posedge clk_i) begin
-    if (rb_vld_q && rb_d_q) acc_q[{rb_bank_q, rb_k_q}] <= tp_data_i;
-    for (int p = 0; p < 2; p++) if (add_out_valid[p]) acc_q[add_tag_out[p]] <= add_result[p];
+    for (int h = 0; h < 2; h++)
+      if (rb_vld_q[h] && rb_d_q[h]) acc_q[{rb_bank_q[h], rb_k_q[h]}] <= tp_data_i[h*32 +: 32];
+    for (int p = 0; p < Pipes; p++)
+      if (add_out_valid[p]) acc_q[add_tag_out[p]] <= add_result[p];
     if (div_out_valid) begin
       rinv_q[{div_tag_out.bank, div_tag_out.c}] <= div_result;
       rzd_q[{div_tag_out.bank, div_tag_out.c}]  <= div_tag_out.zd;
@@ -683,15 +718,22 @@ module fga_bsub #(
     end else begin
       // One operation at a time writes an accumulator, from its read to its landing.
       if (rd_r) assert (!pend_q[{j_q[0], rp_k_q}]);
-      if (rd_tp) assert (!pend_q[{tp_j_q[0], tp_k_q}]);
-      if (rd_r && rd_tp) assert ({j_q[0], rp_k_q} != {tp_j_q[0], tp_k_q});
-      for (int p = 0; p < 2; p++) if (mul_out_valid[p]) assert (pend_q[mul_tag_out[p]]);
+      for (int h = 0; h < 2; h++) begin
+        if (rd_tp[h]) assert (!pend_q[{tp_j_q[h][0], tp_k_q[h]}]);
+        // Program h reads the rows k = h mod 2 only.
+        if (rd_tp[h]) assert (tp_k_q[h][0] == 1'(h));
+        if (rd_r && rd_tp[h]) assert ({j_q[0], rp_k_q} != {tp_j_q[h][0], tp_k_q[h]});
+        // The T programs write the next keyframe's bank, the R program the swept one's.
+        if (rd_tp[h] && tp_j_q[h] != j_q) assert (tp_j_q[h][0] != j_q[0]);
+        for (int p = 0; p < Pipes; p++)
+          if (rb_vld_q[h] && rb_d_q[h] && add_out_valid[p])
+            assert (add_tag_out[p] != {rb_bank_q[h], rb_k_q[h]});
+      end
+      for (int p = 0; p < Pipes; p++) if (mul_out_valid[p]) assert (pend_q[mul_tag_out[p]]);
       // Two words never land on one accumulator together.
-      if (add_out_valid == 2'b11) assert (add_tag_out[0] != add_tag_out[1]);
-      for (int p = 0; p < 2; p++)
-        if (rb_vld_q && rb_d_q && add_out_valid[p]) assert (add_tag_out[p] != {rb_bank_q, rb_k_q});
-      // The T program writes the next keyframe's bank, the R program the swept one's.
-      if (rd_tp && tp_j_q != j_q) assert (tp_j_q[0] != j_q[0]);
+      for (int p = 0; p < Pipes; p++)
+        for (int q = p + 1; q < Pipes; q++)
+          if (add_out_valid[p] && add_out_valid[q]) assert (add_tag_out[p] != add_tag_out[q]);
       // Only the first product of a column can meet its delta at the multiply's output;
       // the later ones find it in dl_q.
       if (r_bypass) assert (ra_k_q == ra_c_q - 4'd1);

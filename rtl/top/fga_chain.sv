@@ -239,13 +239,16 @@ module fga_chain #(
   );
 
   logic                  bs_start, bs_busy, bs_done, bs_zero_diag;
-  logic                  bs_bn_re, bs_tp_re;
-  logic [BnAddrBits-1:0] bs_bn_addr, bs_tp_addr;
+  logic                  bs_bn_re;
+  logic [1:0]            bs_tp_re;
+  logic [BnAddrBits-1:0] bs_bn_addr;
+  logic [2*BnAddrBits-1:0] bs_tp_addr;
   logic                  dl_we;
   logic [DlAddrBits-1:0] dl_waddr;
   logic [31:0]           dl_wdata;
   logic [4:0]            bs_flags;
-  logic [31:0]           bn_rdata, tp_rdata;
+  logic [31:0]           bn_rdata;
+  logic [63:0]           tp_rdata;
 
   fga_bsub #(
     .MaxKeyframes(MaxKeyframes),
@@ -316,9 +319,10 @@ module fga_chain #(
 
   // ---------------------------------------------------------------------------
   // Memories: Bayes net (port A: collector writes, back substitution's R program or the
-  // output reads; port B: back substitution's T program), delta (back substitution
-  // writes, output reads). The collector is done before either reader starts, so port A
-  // is one read-write port on one address (two ports of each block RAM).
+  // output reads; ports B and C: back substitution's two T programs), delta (back
+  // substitution writes, output reads). The collector is done before either reader
+  // starts, so port A is one read-write port on one address; with three read ports the
+  // Bayes-net memory is two copies of block RAM (A and B, the write and C).
   // ---------------------------------------------------------------------------
   logic [31:0] bn_mem [BnWords];
   logic [31:0] dl_mem [DlWords];
@@ -333,7 +337,8 @@ module fga_chain #(
     if (bn_re) bn_rdata <= bn_mem[bn_addr];
   end
   always_ff @(posedge clk_i) begin
-    if (bs_tp_re) tp_rdata <= bn_mem[bs_tp_addr];
+    if (bs_tp_re[0]) tp_rdata[31:0]  <= bn_mem[bs_tp_addr[BnAddrBits-1:0]];
+    if (bs_tp_re[1]) tp_rdata[63:32] <= bn_mem[bs_tp_addr[2*BnAddrBits-1:BnAddrBits]];
   end
   always_ff @(posedge clk_i) begin
     if (dl_we) dl_mem[dl_waddr] <= dl_wdata;
@@ -465,7 +470,7 @@ module fga_chain #(
     if (rst_ni) begin
       assert (!co_engine_error);
       assert (!(bs_busy && ou_busy && ou_bn_re));
-      assert (!(bn_we && (bn_re || bs_tp_re)));
+      assert (!(bn_we && (bn_re || bs_tp_re != 2'b00)));
     end
   end
 `endif

@@ -34,6 +34,8 @@ namespace {
 constexpr int kN = kStateDim;  // 15
 constexpr int kMaxKeyframes = 64;
 constexpr int kBnStride = 360;
+constexpr unsigned kAddrBits = 15;  // fga_bsub's BnAddrBits: clog2(64 * 360)
+constexpr std::uint32_t kAddrMask = (1u << kAddrBits) - 1u;
 constexpr unsigned kMutOrder = 30;  // fga_pkg::MUT_BSUB_ORDER
 constexpr unsigned kMutStale = 31;  // fga_pkg::MUT_BSUB_STALE
 
@@ -87,7 +89,7 @@ class BnMemory {
       }
     }
   }
-  // The driver of one port (0: A, bn_*; 1: B, tp_*): called after each rising edge with
+  // The driver of one port (0: A, bn_*; 1 and 2: B and C, tp_*[0] and tp_*[1]): called after each rising edge with
   // what the engine asked for in the cycle that ended; garbage when it asked for nothing
   // (must not be used).
   std::uint32_t read(int port, bool re, std::uint32_t addr) {
@@ -99,8 +101,8 @@ class BnMemory {
     }
     return words_[addr];
   }
-  void clearCounts() { reads_[0] = reads_[1] = bad_addresses_ = 0; }
-  long reads_[2] = {0, 0};
+  void clearCounts() { reads_[0] = reads_[1] = reads_[2] = bad_addresses_ = 0; }
+  long reads_[3] = {0, 0, 0};
   long bad_addresses_ = 0;
 
  private:
@@ -161,7 +163,7 @@ struct RunResult {
   std::uint64_t cycles = 0;    // bench-measured, start cycle to done cycle
   std::uint32_t cycles_o = 0;
   unsigned flags_o = 0;
-  long reads[2] = {0, 0};      // words read on ports A and B
+  long reads[3] = {0, 0, 0};   // words read on ports A, B and C
   long bad_addresses = 0;      // reads outside the memory
   std::string first_mismatch;
 };
@@ -213,12 +215,14 @@ class BsubBench {
     Vfga_bsub& t = sim_->top();
     sim_->evalLow();
     mon_.sample(t, n_);
-    const bool re_a = t.bn_re_o, re_b = t.tp_re_o;
-    const std::uint32_t addr_a = t.bn_addr_o, addr_b = t.tp_addr_o;
+    const bool re_a = t.bn_re_o, re_b = t.tp_re_o & 1u, re_c = (t.tp_re_o >> 1) & 1u;
+    const std::uint32_t addr_a = t.bn_addr_o;
+    const std::uint32_t addr_b = t.tp_addr_o & kAddrMask, addr_c = t.tp_addr_o >> kAddrBits;
     done_seen_ = t.done_o;
     sim_->edge();
     t.bn_data_i = mem_.read(0, re_a, addr_a);
-    t.tp_data_i = mem_.read(1, re_b, addr_b);
+    t.tp_data_i = std::uint64_t(mem_.read(1, re_b, addr_b)) |
+                  (std::uint64_t(mem_.read(2, re_c, addr_c)) << 32);
   }
 
   // Loads the conditionals, starts, runs to done_o (or the watchdog); compares.
@@ -264,6 +268,7 @@ class BsubBench {
     r.cycles_o = t.cycles_o;
     r.reads[0] = mem_.reads_[0];
     r.reads[1] = mem_.reads_[1];
+    r.reads[2] = mem_.reads_[2];
     r.bad_addresses = mem_.bad_addresses_;
     if (r.mismatches) sim_->flushTrace();
     return r;
@@ -299,11 +304,13 @@ void expectCorrect(const RunResult& r, int n) {
   EXPECT_TRUE(r.zero_diag_ok) << "zero_diag_o";
   EXPECT_EQ(std::uint64_t(r.cycles_o), r.cycles) << "cycles_o against the bench's count";
   // Every word once: port A the R program's 105 and the 15 divisors of every keyframe,
-  // port B the 225 T words and 15 d words of every keyframe (15 d words of the last).
+  // ports B and C the T words and d words of the 8 even and the 7 odd rows of every
+  // keyframe (16 words a row; only d in the last keyframe).
   EXPECT_EQ(r.bad_addresses, 0) << "reads outside the Bayes-net memory";
   if (n > 0) {
     EXPECT_EQ(r.reads[0], 120L * n) << "port A reads";
-    EXPECT_EQ(r.reads[1], 240L * (n - 1) + 15) << "port B reads";
+    EXPECT_EQ(r.reads[1], 128L * (n - 1) + 8) << "port B reads (even rows)";
+    EXPECT_EQ(r.reads[2], 112L * (n - 1) + 7) << "port C reads (odd rows)";
   }
 }
 
