@@ -347,7 +347,7 @@ module fga_bsub #(
         default: rd_tp[h] = 1'b0;
       endcase
     end
- rd_r    = rp_act_q && r_ok && !pend_q[{j_q[0], rp_k_q}];
+    rd_r    = rp_act_q && r_ok && !pend_q[{j_q[0], rp_k_q}];
     // Keyframe rc_j's divisors once its bank is free: keyframe rc_j + 2 is swept.
     rd_diag = !rd_r && rc_act_q && (j_q <= rc_j_q + KfBits'(1));
     ra_k    = rd_r ? rp_k_q : rc_c_q;

@@ -89,9 +89,9 @@ class BnMemory {
       }
     }
   }
-  // The driver of one port (0: A, bn_*; 1 and 2: B and C, tp_*[0] and tp_*[1]): called after each rising edge with
-  // what the engine asked for in the cycle that ended; garbage when it asked for nothing
-  // (must not be used).
+  // The driver of one port (0: A, bn_*; 1 and 2: B and C, tp_*[0] and tp_*[1]): called
+  // after each rising edge with what the engine asked for in the cycle that ended;
+  // garbage when it asked for nothing (must not be used).
   std::uint32_t read(int port, bool re, std::uint32_t addr) {
     if (!re) return static_cast<std::uint32_t>(rng_());
     ++reads_[port];
