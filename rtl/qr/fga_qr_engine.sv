@@ -220,10 +220,13 @@ module fga_qr_engine #(
   logic [NColsMax*32-1:0] unit_rd_data [NU];
   logic [NColsMax*32-1:0] unit_wr_data [NU];
   logic [NColsMax-1:0]    unit_wr_en [NU];
-  logic [AddrBits-1:0]    aux_addr;
-  logic [ColBits-1:0]     aux_col;
-  logic [31:0]            aux_data;
+  // The banks' shared read ports: 1 (the Evaluate unit's lane 0, the copy, the output)
+  // and 2 (the Evaluate unit's lane 1).
+  logic [AddrBits-1:0]    aux_addr, aux2_addr;
+  logic [ColBits-1:0]     aux_col, aux2_col;
+  logic [31:0]            aux_data, aux2_data;
   logic [31:0]            bank_aux_data [NU*NColsMax];
+  logic [31:0]            bank_aux2_data [NU*NColsMax];
 
   // The unit and local index of column col of context ctx. The column's place in its
   // group comes from constant tables over the 64 column indices: col % UPG and col / UPG
@@ -269,23 +272,29 @@ module fga_qr_engine #(
           .raddr0_i(unit_rd_addr[u]),
           .rdata0_o(rdata0),
           .raddr1_i(aux_addr),
-          .rdata1_o(bank_aux_data[u*NColsMax + i])
+          .rdata1_o(bank_aux_data[u*NColsMax + i]),
+          .raddr2_i(aux2_addr),
+          .rdata2_o(bank_aux2_data[u*NColsMax + i])
         );
         assign unit_rd_data[u][i*32 +: 32] = rdata0;
       end else begin : g_none
         // No column here: reads +0, never chosen.
         assign unit_rd_data[u][i*32 +: 32] = 32'd0;
         assign bank_aux_data[u*NColsMax + i] = 32'd0;
+        assign bank_aux2_data[u*NColsMax + i] = 32'd0;
       end
     end
   end
 
-  logic [CtxBits-1:0] aux_ctx;
+  logic [CtxBits-1:0] aux_ctx, aux2_ctx;
   assign aux_ctx     = aux_addr[AddrBits-1:6];
+  assign aux2_ctx    = aux2_addr[AddrBits-1:6];
   assign ld_wr_block = (ld_col < 6'(MaxCols)) &&
                        unit_wr_en[unit_of(32'(ld_ctx), ld_col)][local_of(ld_col)];
   assign aux_data    = bank_aux_data[unit_of(32'(aux_ctx), 6'(aux_col)) * NColsMax +
                                      local_of(6'(aux_col))];
+  assign aux2_data   = bank_aux2_data[unit_of(32'(aux2_ctx), 6'(aux2_col)) * NColsMax +
+                                      local_of(6'(aux2_col))];
 
   // ---------------------------------------------------------------------------
   // Evaluate unit
@@ -296,12 +305,14 @@ module fga_qr_engine #(
   logic [5:0]         ev_k;
   logic [ColBits-1:0] ev_col;
   logic [63:0]        ev_rows, ev_pat;
-  logic               ev_aux_req;
-  logic [AddrBits-1:0] ev_aux_addr;
-  logic [ColBits-1:0] ev_aux_col;
-  logic               ev_v_we;
-  logic [CtxBits+6:0] ev_v_addr;
-  logic [31:0]        ev_v_data;
+  // The Evaluate unit's two lanes (threads of even and odd contexts): read ports 1 and 2,
+  // and a v-buffer write port each.
+  logic [1:0]            ev_aux_req;
+  logic [2*AddrBits-1:0] ev_aux_addr;
+  logic [2*ColBits-1:0]  ev_aux_col;
+  logic [1:0]            ev_v_we;
+  logic [2*(CtxBits+7)-1:0] ev_v_addr;
+  logic [63:0]           ev_v_data;
   logic               ev_pub, ev_res, ev_out_slot, ev_out_null;
   logic [Contexts-1:0] ev_ann, ev_v0;
   logic [Contexts*64-1:0] ev_ann_s;
@@ -398,7 +409,7 @@ module fga_qr_engine #(
     .aux_req_o  (ev_aux_req),
     .aux_addr_o (ev_aux_addr),
     .aux_col_o  (ev_aux_col),
-    .aux_data_i (aux_data),
+    .aux_data_i ({aux2_data, aux_data}),
     .v_we_o     (ev_v_we),
     .v_addr_o   (ev_v_addr),
     .v_data_o   (ev_v_data),
@@ -418,7 +429,9 @@ module fga_qr_engine #(
   );
 
   always_ff @(posedge clk_i) begin
-    if (ev_v_we) vbuf_q[ev_v_addr] <= ev_v_data;
+    // The two lanes' threads are of different contexts: never one address.
+    for (int l = 0; l < 2; l++)
+      if (ev_v_we[l]) vbuf_q[ev_v_addr[l*(CtxBits+7) +: CtxBits+7]] <= ev_v_data[l*32 +: 32];
   end
 
   // ---------------------------------------------------------------------------
@@ -693,7 +706,7 @@ module fga_qr_engine #(
     .col_o      (out_col),
     .alpha_i    (alpha_q[32'(out_ctx)*MaxCols + 32'(out_col)]),
     .pat_i      (pat_q[32'(out_ctx)*MaxCols + 32'(out_col)]),
-    .aux_gnt_i  (!ev_aux_req && !cp_aux),
+    .aux_gnt_i  (!ev_aux_req[0] && !cp_aux),
     .aux_addr_o (out_aux_addr),
     .aux_data_i (aux_data),
     .out_valid_o(out_valid_o),
@@ -705,8 +718,12 @@ module fga_qr_engine #(
 
   // The Evaluate unit has the shared read port whenever it asks, then the forwarding
   // copy, then the output.
-  assign aux_addr = ev_aux_req ? ev_aux_addr : cp_aux ? {cp_src, cp_arow} : out_aux_addr;
-  assign aux_col  = ev_aux_req ? ev_aux_col : cp_aux ? cp_acol[ColBits-1:0] : ColBits'(out_col);
+  assign aux_addr  = ev_aux_req[0] ? ev_aux_addr[AddrBits-1:0] :
+                     cp_aux ? {cp_src, cp_arow} : out_aux_addr;
+  assign aux_col   = ev_aux_req[0] ? ev_aux_col[ColBits-1:0] :
+                     cp_aux ? cp_acol[ColBits-1:0] : ColBits'(out_col);
+  assign aux2_addr = ev_aux_addr[2*AddrBits-1:AddrBits];
+  assign aux2_col  = ev_aux_col[2*ColBits-1:ColBits];
 
   // ---------------------------------------------------------------------------
   // Forwarding: one word per cycle into the first context (lowest index) whose next
@@ -758,8 +775,8 @@ module fga_qr_engine #(
     cp_block = (cp_bcol < 6'(MaxCols)) &&
                (unit_wr_en[unit_of(32'(cp_dst), cp_bcol)][local_of(cp_bcol)] ||
                 (ld_val_we && ld_col == cp_bcol && 32'(ld_ctx) % Groups == 32'(cp_dst) % Groups));
-    cp_aux = cp_found && !cp_diag && !cp_block && !ev_aux_req;
-    cp_go  = cp_found && !cp_block && (cp_diag || !ev_aux_req);
+    cp_aux = cp_found && !cp_diag && !cp_block && !ev_aux_req[0];
+    cp_go  = cp_found && !cp_block && (cp_diag || !ev_aux_req[0]);
   end
   assign cp_data = cp_diag ? alpha_q[32'(cp_src)*MaxCols + 32'(cp_arow)] :
                    pat_q[32'(cp_src)*MaxCols + 32'(cp_acol)][cp_arow] ? aux_data :
@@ -1160,19 +1177,22 @@ module fga_qr_engine #(
   assert property (@(posedge clk_i) disable iff (!rst_ni) ld_hdr |-> 32'(oq_n_q) < Contexts);
   // A loaded value never meets an Update unit's write in its bank.
   assert property (@(posedge clk_i) disable iff (!rst_ni) ld_val_we |-> !ld_wr_block);
-  // The Evaluate unit reads a row only once its last update has landed.
-  logic ev_row_pending;
-  assign ev_row_pending = pend_flat[32'(ev_aux_addr[AddrBits-1:6])*64 + 32'(ev_aux_addr[5:0])];
-  assert property (@(posedge clk_i) disable iff (!rst_ni)
-                   ev_aux_req |-> (!ev_row_pending || late_mutant));
-  // The Evaluate unit reads a forwarded row only once it is written; the copy reads
-  // only a kept source and writes only a working context; a kept context is not freed.
-  logic [CtxBits-1:0] ev_rd_ctx;
-  logic               ev_row_unfwd;
-  assign ev_rd_ctx    = ev_aux_addr[AddrBits-1:6];
-  assign ev_row_unfwd = ev_aux_addr[5:0] < fwd_of[ev_rd_ctx] && ev_aux_addr[5:0] >= fdone_q[ev_rd_ctx];
-  assert property (@(posedge clk_i) disable iff (!rst_ni)
-                   ev_aux_req |-> (!ev_row_unfwd || fwd_mut));
+  // On each lane, the Evaluate unit reads a row only once its last update has landed,
+  // and a forwarded row only once it is written.
+  for (genvar l = 0; l < 2; l++) begin : g_ev_checks
+    logic [AddrBits-1:0] a;
+    logic [CtxBits-1:0]  rd_ctx;
+    logic                row_pending, row_unfwd, req;
+    assign req         = ev_aux_req[l];
+    assign a           = ev_aux_addr[l*AddrBits +: AddrBits];
+    assign rd_ctx      = a[AddrBits-1:6];
+    assign row_pending = pend_flat[32'(rd_ctx)*64 + 32'(a[5:0])];
+    assign row_unfwd   = a[5:0] < fwd_of[rd_ctx] && a[5:0] >= fdone_q[rd_ctx];
+    assert property (@(posedge clk_i) disable iff (!rst_ni) req |-> (!row_pending || late_mutant));
+    assert property (@(posedge clk_i) disable iff (!rst_ni) req |-> (!row_unfwd || fwd_mut));
+  end
+  // The copy reads only a kept source and writes only a working context; a kept context
+  // is not freed.
   logic cp_src_kept, cp_dst_working;
   assign cp_src_kept    = keep_q[cp_src];
   assign cp_dst_working = working[cp_dst];
