@@ -154,6 +154,7 @@ module fga_qr_engine #(
   logic               bound_q [Contexts];   // succ_q takes rows from this context
   logic [CtxBits-1:0] succ_q [Contexts];
   logic [CtxBits-1:0] src_q [Contexts];     // the context this one's rows come from
+  logic               fbound_q [Contexts];  // src_q is bound to this one (else no rows come)
   logic [5:0]         fsh_q [Contexts];     // h: its row and column of forwarded row 0
   logic [5:0]         fdone_q [Contexts];   // forwarded rows written
   logic [5:0]         fpos_q [Contexts];    // next column of the row being written
@@ -755,7 +756,8 @@ module fga_qr_engine #(
       logic               ready;
       sc    = src_q[c];
       rr    = fsh_q[c] + fdone_q[c];
-      ready = working[c] && fdone_q[c] < fwd_of[c] && kev_q[sc] > rr;
+      // A block whose header asked for rows but did not bind (rejected) takes none.
+      ready = working[c] && fbound_q[c] && fdone_q[c] < fwd_of[c] && kev_q[sc] > rr;
       for (int j = 0; j < MaxCols; j++)
         if (6'(j) > rr && 6'(j) < cols_of[sc] && applied_q[32'(sc)*MaxCols + j] <= rr) ready = 1'b0;
       if (ready) begin
@@ -1001,8 +1003,9 @@ module fga_qr_engine #(
     if (!rst_ni) begin
       prev_valid_q <= 1'b0;
       for (int c = 0; c < Contexts; c++) begin
-        keep_q[c]  <= 1'b0;
-        bound_q[c] <= 1'b0;
+        keep_q[c]   <= 1'b0;
+        bound_q[c]  <= 1'b0;
+        fbound_q[c] <= 1'b0;
       end
     end else begin
       for (int c = 0; c < Contexts; c++) begin
@@ -1021,8 +1024,9 @@ module fga_qr_engine #(
             keep_q[prev_ctx_q] <= 1'b0;
           end
         end
-        keep_q[ld_ctx]  <= ld_hdr_word[19] && ld_reject == 4'd0;
-        bound_q[ld_ctx] <= 1'b0;
+        keep_q[ld_ctx]   <= ld_hdr_word[19] && ld_reject == 4'd0;
+        bound_q[ld_ctx]  <= 1'b0;
+        fbound_q[ld_ctx] <= bind_hdr && prev_valid_q;
         prev_valid_q    <= ld_hdr_word[19] && ld_reject == 4'd0;
         prev_ctx_q      <= ld_ctx;
       end
