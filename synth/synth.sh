@@ -13,6 +13,11 @@
 # not treat FDRE as a flip-flop, so registers must go first).
 # SHARE (default "share") is the resource-sharing pass of the parameterized tops' flow;
 # SHARE="share -fast" gives Yosys easier SAT problems (the config is labelled with it).
+# FLOW (default "hier") is how the parameterized tops are mapped: "hier" maps each module
+# (each parameterization) once and flattens the mapped netlist for the counts and the
+# logic levels; "flat" flattens first, optimizes across module boundaries and maps the
+# whole design at once (a few per cent fewer LUTs on the FP units, but ABC on fga_top's
+# ~440,000-gate netlist runs for hours). Configs are labelled with the flow.
 set -euo pipefail
 results=${1:-build/results}
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -44,7 +49,12 @@ done
 synth_config() {
   local top=$1 srcs=$2 cfg=$3
   local name=${cfg%%:*} params=${cfg#*:} chparam="" log levels label
-  local xopts="-family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut" share=${SHARE:-share}
+  local flow=${FLOW:-hier} share=${SHARE:-share} xopts flat=""
+  case $flow in
+    hier) xopts="-family xc7 -noiopad -noclkbuf -nosrl -nowidelut"; flat="flatten; opt_clean;" ;;
+    flat) xopts="-family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut" ;;
+    *) echo "synth.sh: FLOW must be hier or flat, not '$flow'" >&2; exit 2 ;;
+  esac
   [ -n "$params" ] && chparam="chparam $(echo "$params" | sed -E 's/([A-Za-z]+)=([0-9]+)/-set \1 \2/g; s/,/ /g') $top;"
   log="$out/${top}_$name.log"
   echo "synth $top ($name: ${params:-RTL defaults})"
@@ -54,12 +64,12 @@ synth_config() {
     proc; check -assert; chformal -remove; \
     synth_xilinx $xopts -run :coarse; \
     techmap -map +/cmp2lut.v -map +/cmp2lcu.v -D LUT_WIDTH=6; alumacc; $share; opt; \
-    memory -nomap; opt_clean; synth_xilinx $xopts -run map_memory:; \
+    memory -nomap; opt_clean; synth_xilinx $xopts -run map_memory:; $flat \
     tee -q -o $out/${top}_$name.stat.json stat -json; \
     delete t:FD* t:DSP48E1 t:RAMB18E1 t:RAMB36E1 t:RAM*; ltp -noff" >/dev/null || {
       echo "synth.sh: yosys failed on $top ($name), see $log" >&2; exit 1; }
   levels=$(sed -n -E 's/^Longest topological path in .* \(length=([0-9]+)\).*/\1/p' "$log" | tail -1)
-  label=${params:-default}
+  label="${params:-default}, $flow"
   [ "$share" = share ] || label="$label ($share)"
   rows+=("$top|$label|$out/${top}_$name.stat.json|$levels")
 }
@@ -97,7 +107,8 @@ for r in rows:
                  "logic_levels": int(levels) if levels else None})
 redone = {(m["name"], m["config"]) for m in mods}
 mods = [m for m in earlier if (m["name"], m["config"]) not in redone] + mods
-json.dump({"tool": "Yosys 0.23 synth_xilinx -family xc7 -flatten -noiopad -noclkbuf -nosrl -nowidelut",
+json.dump({"tool": "Yosys 0.23 synth_xilinx -family xc7 -noiopad -noclkbuf -nosrl -nowidelut"
+                   " (FP units -flatten; tops by the flow in their config)",
            "modules": mods}, open(out, "w"), indent=1)
 for m in mods:
     print("%-12s %-20s LUT %5d  FF %5d  DSP %2d  CARRY4 %3d  levels %s" % (
