@@ -168,6 +168,27 @@ float householderDot(const float* v, const float* y, int p, int width, Has has, 
   return rest ? add(w, t0) : t0;
 }
 
+// Norm down-dating (docs/arithmetic-order.md): column k's sum of squares as q, its
+// sum over rows k - 1 .. before reflection k - 1, less y * y, y its row k - 1 entry
+// after it. The guard keeps d = q - y * y when q * 2^-G <= d <= q on the bit patterns
+// (G = kDowndateGuardShift), with q finite and q * 2^-G normal; a sum of squares has
+// the sign bit clear, so a negative or NaN d fails the upper bound. Counts the column.
+bool downdatedSumsq(float q, float y, float* s, QrBlockStatus& st) {
+  const float d = sub(q, mul(y, y));
+  const std::uint32_t qb = bitsOf(q);
+  const std::uint32_t db = bitsOf(d);
+  const std::uint32_t exponent = qb >> 23;
+  const std::uint32_t shift = std::uint32_t(kDowndateGuardShift) << 23;
+  if (exponent > std::uint32_t(kDowndateGuardShift) && exponent < 0xFFu && db <= qb &&
+      db >= qb - shift) {
+    *s = d;
+    ++st.downdated_columns;
+    return true;
+  }
+  ++st.guarded_columns;
+  return false;
+}
+
 // Sticky MXCSR flags around a computation: clear, run with round-to-nearest and
 // FTZ/DAZ off, read, restore the caller's MXCSR with the new flags OR-ed in.
 class FlagScope {
@@ -204,18 +225,30 @@ class FlagScope {
 };
 
 __attribute__((noinline)) std::uint32_t qrBlockCore(float* block, int rows, int cols, int nElim,
-                                                     int width, QrBlockStatus& st) {
+                                                     int width, bool downdate, QrBlockStatus& st) {
   std::uint32_t status = 0;
   for (int i = 0; i < rows * cols; ++i) {
     block[i] = canon(block[i]);
     if (isNonFinite(block[i])) status |= kFp32NonFiniteInput;
   }
+  float q = 0.0f;  // down-dating: column k's sum over rows k - 1 .. before reflection k - 1
+  bool haveQ = false;
   for (int k = 0; k < nElim; ++k) {
     const int p = rows - k;
-    st.evaluate_macs += p;
     st.update_macs += 2LL * p * (cols - k - 1);
     float* x = block + k * rows + k;  // active column, rows k .. rows-1
-    const float s = reduce(p, width, [x](int r) { return mul(x[r], x[r]); });
+    float s = 0.0f;
+    const bool down = haveQ && downdatedSumsq(q, x[-1], &s, st);
+    haveQ = downdate && k + 1 < nElim;
+    if (haveQ) {
+      const float* y = x + rows;  // column k + 1, rows k ..
+      q = reduce(p, width, [y](int r) { return mul(y[r], y[r]); });
+      st.evaluate_macs += p;
+    }
+    if (!down) {
+      s = reduce(p, width, [x](int r) { return mul(x[r], x[r]); });
+      st.evaluate_macs += p;
+    }
     if (isZero(s)) {
       // No reflection: R_kk keeps x_0, the rest of the column reads as +0.
       status |= kFp32RankDeficient;
@@ -251,9 +284,9 @@ __attribute__((noinline)) std::uint32_t qrBlockCore(float* block, int rows, int 
 // the terms of rows outside S (sum of squares) or outside S and nz of column c (dot
 // product) are absent; a column with no present dot term is not touched; the rows
 // of S of a touched column are updated (and become non-zero).
-__attribute__((noinline)) std::uint32_t qrBlockCoreSparse(float* block, int rows, int cols, int nElim,
-                                                           int width, QrBlockStatus& st,
-                                                           std::uint8_t* nz) {
+__attribute__((noinline)) std::uint32_t qrBlockCoreSparse(float* block, int rows, int cols,
+                                                           int nElim, int width, bool downdate,
+                                                           QrBlockStatus& st, std::uint8_t* nz) {
   std::uint32_t status = 0;
   for (int i = 0; i < rows * cols; ++i) {
     block[i] = canon(block[i]);
@@ -264,6 +297,8 @@ __attribute__((noinline)) std::uint32_t qrBlockCoreSparse(float* block, int rows
     if (isNonFinite(block[i])) status |= kFp32NonFiniteInput;
   }
   std::vector<std::uint8_t> inS(rows, 0);
+  float q = 0.0f;  // down-dating: column k's sum over rows k - 1 .. before reflection k - 1
+  bool haveQ = false;
   for (int k = 0; k < nElim; ++k) {
     const int p = rows - k;
     float* x = block + k * rows + k;
@@ -273,10 +308,25 @@ __attribute__((noinline)) std::uint32_t qrBlockCoreSparse(float* block, int rows
       inS[r] = (r == 0 || xnz[r]) ? 1 : 0;
       members += inS[r];
     }
-    st.evaluate_macs += members;
-    bool any = false;
-    const float s = reduceSparse(p, width, [&inS](int r) { return inS[r] != 0; },
-                                 [x](int r) { return mul(x[r], x[r]); }, &any);
+    float s = 0.0f;
+    const bool down = haveQ && downdatedSumsq(q, x[-1], &s, st);
+    haveQ = downdate && k + 1 < nElim;
+    if (haveQ) {
+      // Column k + 1's rows k .. that may be non-zero now: reflection k keeps their
+      // sum (the rows of S it fills held +0).
+      const float* y = x + rows;
+      const std::uint8_t* ynz = xnz + rows;
+      bool anyQ = false;
+      q = reduceSparse(p, width, [ynz](int r) { return ynz[r] != 0; },
+                       [y](int r) { return mul(y[r], y[r]); }, &anyQ);
+      for (int r = 0; r < p; ++r) st.evaluate_macs += ynz[r] ? 1 : 0;
+    }
+    if (!down) {
+      bool any = false;
+      s = reduceSparse(p, width, [&inS](int r) { return inS[r] != 0; },
+                       [x](int r) { return mul(x[r], x[r]); }, &any);
+      st.evaluate_macs += members;
+    }
     if (isZero(s)) {
       status |= kFp32RankDeficient;
       if (st.first_deficient_column < 0) st.first_deficient_column = k;
@@ -396,9 +446,10 @@ std::uint32_t qrBlockFp32(float* block, int rows, int cols, int nElim, const Fp3
   if (order.skip_structural_zeros) {
     std::vector<std::uint8_t> all;
     if (!pattern) all.assign(std::size_t(rows) * cols, 1);
-    out.status = qrBlockCoreSparse(block, rows, cols, nElim, width, out, pattern ? pattern : all.data());
+    out.status = qrBlockCoreSparse(block, rows, cols, nElim, width, order.downdate_norms, out,
+                                   pattern ? pattern : all.data());
   } else {
-    out.status = qrBlockCore(block, rows, cols, nElim, width, out);
+    out.status = qrBlockCore(block, rows, cols, nElim, width, order.downdate_norms, out);
   }
   out.flags = scope.finish();
   return out.status;
@@ -469,12 +520,24 @@ Fp32Solution emptySolution(int n) {
   return sol;
 }
 
+// The order's parameters as the block steps take them.
+struct CoreOrder {
+  int width = 8;
+  bool skip = false;
+  bool downdate = false;
+};
+
+CoreOrder coreOrder(const Fp32Order& order) {
+  return CoreOrder{checkedWidth(order), order.skip_structural_zeros, order.downdate_norms};
+}
+
 // Assembles, eliminates and unpacks the block of variable j into sol; the tau it
 // passes on goes to *tauNext (hasOther only).
-void stepFp32(const std::vector<RowSourceF>& parts, bool hasOther, int width, bool skip, int j,
+void stepFp32(const std::vector<RowSourceF>& parts, bool hasOther, const CoreOrder& order, int j,
               std::vector<float>& block, Fp32Solution& sol, std::vector<float>* tauNext,
               int* tauNextRows, std::vector<std::uint8_t>* tauNextPattern,
               std::vector<Fp32BlockTrace>* trace) {
+  const bool skip = order.skip;
   const int cols = hasOther ? 2 * kN + 1 : kN + 1;
   const int rhs = cols - 1;
   int rows = 0;
@@ -541,10 +604,14 @@ void stepFp32(const std::vector<RowSourceF>& parts, bool hasOther, int width, bo
     t.pattern = nz;
     trace->push_back(std::move(t));
   }
-  const std::uint32_t blockStatus = skip ? qrBlockCoreSparse(block.data(), rows, cols, nElim, width, st, nz.data())
-                                         : qrBlockCore(block.data(), rows, cols, nElim, width, st);
+  const std::uint32_t blockStatus =
+      skip ? qrBlockCoreSparse(block.data(), rows, cols, nElim, order.width, order.downdate, st,
+                               nz.data())
+           : qrBlockCore(block.data(), rows, cols, nElim, order.width, order.downdate, st);
   sol.update_macs += st.update_macs;
   sol.evaluate_macs += st.evaluate_macs;
+  sol.downdated_columns += st.downdated_columns;
+  sol.guarded_columns += st.guarded_columns;
   sol.status |= blockStatus;
   if (trace) {
     trace->back().output = block;
@@ -592,7 +659,7 @@ void stepFp32(const std::vector<RowSourceF>& parts, bool hasOther, int width, bo
   if (resRows > 0) {
     bool any = false;
     sol.residual_sumsq[j] = residualSumsqCore(block.data(), skip ? nz.data() : nullptr, rows, cols, nElim,
-                                              width, &any);
+                                              order.width, &any);
     if (!any) sol.residual_rows[j] = 0;  // no present residual entry: skipped in the total
   }
 }
@@ -621,8 +688,7 @@ void finalChecks(Fp32Solution& sol) {
 
 Fp32Solution solveChainFp32(const LinearWindow& window, const Fp32Order& order,
                             std::vector<Fp32BlockTrace>* trace) {
-  const int width = checkedWidth(order);
-  const bool skip = order.skip_structural_zeros;
+  const CoreOrder core = coreOrder(order);
   const auto buckets = bucketsFp32(window);
   const int n = window.keyframes;
   Fp32Solution sol = emptySolution(n);
@@ -634,7 +700,7 @@ Fp32Solution solveChainFp32(const LinearWindow& window, const Fp32Order& order,
       parts.push_back(RowSourceF{&sol.tau[j], sol.tau_rows[j], nullptr, false, &sol.tau_pattern[j]});
     for (const FactorBlock* f : buckets[j]) parts.push_back(RowSourceF{nullptr, 0, f, false});
     const bool hasNext = j + 1 < n;
-    stepFp32(parts, hasNext, width, skip, j, block, sol, hasNext ? &sol.tau[j + 1] : nullptr,
+    stepFp32(parts, hasNext, core, j, block, sol, hasNext ? &sol.tau[j + 1] : nullptr,
              hasNext ? &sol.tau_rows[j + 1] : nullptr, hasNext ? &sol.tau_pattern[j + 1] : nullptr, trace);
   }
   residualNormFp32(sol);
@@ -649,8 +715,7 @@ Fp32Solution solveChainFp32(const LinearWindow& window, const Fp32Order& order,
 
 Fp32Solution solveChainIncrementalFp32(const LinearWindow& window, const Fp32Solution& previous,
                                        int newest, const Fp32Order& order) {
-  const int width = checkedWidth(order);
-  const bool skip = order.skip_structural_zeros;
+  const CoreOrder core = coreOrder(order);
   const int n = window.keyframes;
   const int start = std::max(0, n - std::max(1, newest));
   const bool have = start > 0 && int(previous.tau.size()) > start && int(previous.tau_rows.size()) > start &&
@@ -681,7 +746,7 @@ Fp32Solution solveChainIncrementalFp32(const LinearWindow& window, const Fp32Sol
       parts.push_back(RowSourceF{&sol.tau[j], sol.tau_rows[j], nullptr, false, &sol.tau_pattern[j]});
     for (const FactorBlock* f : buckets[j]) parts.push_back(RowSourceF{nullptr, 0, f, false});
     const bool hasNext = j + 1 < n;
-    stepFp32(parts, hasNext, width, skip, j, block, sol, hasNext ? &sol.tau[j + 1] : nullptr,
+    stepFp32(parts, hasNext, core, j, block, sol, hasNext ? &sol.tau[j + 1] : nullptr,
              hasNext ? &sol.tau_rows[j + 1] : nullptr, hasNext ? &sol.tau_pattern[j + 1] : nullptr,
              nullptr);
   }
@@ -696,8 +761,7 @@ Fp32Solution solveChainIncrementalFp32(const LinearWindow& window, const Fp32Sol
 
 Fp32Solution solveChainParallelFp32(const LinearWindow& window, const Fp32Order& order,
                                     std::vector<Fp32BlockTrace>* trace) {
-  const int width = checkedWidth(order);
-  const bool skip = order.skip_structural_zeros;
+  const CoreOrder core = coreOrder(order);
   const auto buckets = bucketsFp32(window);
   const int n = window.keyframes;
   const int m = n / 2;
@@ -713,7 +777,7 @@ Fp32Solution solveChainParallelFp32(const LinearWindow& window, const Fp32Order&
     if (sol.tau_rows[j] > 0)
       parts.push_back(RowSourceF{&sol.tau[j], sol.tau_rows[j], nullptr, false, &sol.tau_pattern[j]});
     for (const FactorBlock* f : buckets[j]) parts.push_back(RowSourceF{nullptr, 0, f, false});
-    stepFp32(parts, true, width, skip, j, block, sol, &sol.tau[j + 1], &sol.tau_rows[j + 1],
+    stepFp32(parts, true, core, j, block, sol, &sol.tau[j + 1], &sol.tau_rows[j + 1],
              &sol.tau_pattern[j + 1], trace);
   }
   // Right engine x_{N-1} .. x_{m+1}, column blocks swapped; tau[j] is the tau from
@@ -725,7 +789,7 @@ Fp32Solution solveChainParallelFp32(const LinearWindow& window, const Fp32Order&
     for (const FactorBlock* f : unary[j]) parts.push_back(RowSourceF{nullptr, 0, f, false});
     for (const FactorBlock* f : binaryByHigh[j]) parts.push_back(RowSourceF{nullptr, 0, f, true});
     const bool toMiddle = j - 1 == m;
-    stepFp32(parts, true, width, skip, j, block, sol, toMiddle ? &sol.tau_right_middle : &sol.tau[j - 1],
+    stepFp32(parts, true, core, j, block, sol, toMiddle ? &sol.tau_right_middle : &sol.tau[j - 1],
              toMiddle ? &sol.tau_right_middle_rows : &sol.tau_rows[j - 1],
              toMiddle ? &sol.tau_right_middle_pattern : &sol.tau_pattern[j - 1], trace);
   }
@@ -738,7 +802,7 @@ Fp32Solution solveChainParallelFp32(const LinearWindow& window, const Fp32Order&
       parts.push_back(RowSourceF{&sol.tau_right_middle, sol.tau_right_middle_rows, nullptr, false,
                                  &sol.tau_right_middle_pattern});
     for (const FactorBlock* f : unary[m]) parts.push_back(RowSourceF{nullptr, 0, f, false});
-    stepFp32(parts, false, width, skip, m, block, sol, nullptr, nullptr, nullptr, trace);
+    stepFp32(parts, false, core, m, block, sol, nullptr, nullptr, nullptr, trace);
   }
   residualNormFp32(sol);
   // Back substitution outward: x_m, then both sides (independent chains).

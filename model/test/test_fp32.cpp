@@ -17,15 +17,12 @@
 #include "fga/random_window.hpp"
 #include "fga/solvers.hpp"
 #include "fga/stream.hpp"
+#include "solver_test_util.hpp"
 
 namespace fga {
 namespace {
 
-std::uint32_t bits(float x) {
-  std::uint32_t u;
-  std::memcpy(&u, &x, 4);
-  return u;
-}
+using testutil::bits;
 float fromBits(std::uint32_t u) {
   float x;
   std::memcpy(&x, &u, 4);
@@ -195,22 +192,11 @@ TEST(Fp32Qr, GramMatrixWithinRoundingBound) {
 TEST(Fp32Qr, IllConditionedBlockWithinRoundingBound) {
   // Householder is backward stable: the normwise bound holds at condition 1e7 too.
   std::mt19937 gen(8);
-  std::normal_distribution<double> nd(0.0, 1.0);
   const int rows = 39, cols = 31;
-  Eigen::MatrixXd u = Eigen::MatrixXd::NullaryExpr(rows, rows, [&]() { return nd(gen); });
-  Eigen::MatrixXd v = Eigen::MatrixXd::NullaryExpr(cols, cols, [&]() { return nd(gen); });
-  const Eigen::MatrixXd qu = Eigen::HouseholderQR<Eigen::MatrixXd>(u).householderQ();
-  const Eigen::MatrixXd qv = Eigen::HouseholderQR<Eigen::MatrixXd>(v).householderQ();
-  Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(rows, cols);
-  for (int i = 0; i < cols; ++i) sigma(i, i) = std::pow(10.0, -7.0 * i / (cols - 1));
-  const Eigen::MatrixXd a64 = qu * sigma * qv.transpose();
-  std::vector<float> blk(rows * cols);
+  std::vector<float> blk = testutil::illConditionedBlock(gen, rows, cols, 1e7);
   Eigen::MatrixXd a(rows, cols);
   for (int c = 0; c < cols; ++c)
-    for (int r = 0; r < rows; ++r) {
-      blk[c * rows + r] = float(a64(r, c));
-      a(r, c) = blk[c * rows + r];
-    }
+    for (int r = 0; r < rows; ++r) a(r, c) = blk[c * rows + r];
   qrBlockFp32(blk.data(), rows, cols, 30);
   Eigen::MatrixXd q(rows, cols);
   for (int c = 0; c < cols; ++c)
@@ -287,15 +273,7 @@ TEST(Fp32Chain, AgreesWithFp64OnLioWindows) {
   // FP32 delta within 1e-3 of the FP64 one relative to the largest |delta| entry
   // (measured 1.8e-5 walking, 9.3e-5 park on 2026-12-14's linearization).
   for (const char* name : {"walking", "park"}) {
-    DatasetOptions o;
-    o.dataset = name;
-    o.keyframes = 30;
-    o.seed = 3;
-    const Problem p = makeDataset(o);
-    FactorGraph g(p);
-    addAllIntervals(g);
-    const std::vector<State> x = deadReckoning(g);
-    const LinearWindow w = linearizeWindow(g, WindowSpec{0, p.keyframes(), nullptr}, x);
+    const LinearWindow w = testutil::deadReckoningWindow(name, 30, 3);
     const LinearSolution ref = solveChainSerial(w);
     const Fp32Solution f = solveChainFp32(w);
     const LinearSolution got = toLinearSolution(f);

@@ -26,7 +26,17 @@ struct Fp32Order {
   // stored entry takes part (the dense order). Results differ only in the sign of
   // zero results and in NaN/Inf reaching skipped entries.
   bool skip_structural_zeros = false;
+  // Norm down-dating (docs/arithmetic-order.md, "Norm down-dating"): column k's sum of
+  // squares (k >= 1) is its sum over rows k - 1 .. before reflection k - 1 less the
+  // square of its new row k - 1 entry, unless the guard (kDowndateGuardShift) sends it
+  // back to the direct sum. Off: every sum of squares is the direct one.
+  bool downdate_norms = false;
 };
+
+// The guard of norm down-dating: the down-dated s is kept only if q * 2^-shift <= s <= q,
+// compared on the bit patterns, with q finite and q * 2^-shift normal: at most `shift`
+// bits cancelled.
+constexpr int kDowndateGuardShift = 1;
 
 // Status bits (a block's and a solve's).
 enum Fp32StatusBit : std::uint32_t {
@@ -54,7 +64,9 @@ struct QrBlockStatus {
   int first_deficient_column = -1;  // first column with zero sum of squares
   int deficient_columns = 0;
   long long update_macs = 0;        // multiply-adds actually done (MacCount's convention)
-  long long evaluate_macs = 0;
+  long long evaluate_macs = 0;      // terms of the sums of squares (down-dating's included)
+  int downdated_columns = 0;        // columns whose s the guard kept
+  int guarded_columns = 0;          // columns whose down-dated s the guard rejected
 };
 
 // Householder QR of the first nElim columns of one block, in place. The block is
@@ -126,6 +138,8 @@ struct Fp32Solution {
   std::vector<int> block_rows;             // rows of each elimination block
   long long update_macs = 0;               // counted as MacCount (dense)
   long long evaluate_macs = 0;
+  int downdated_columns = 0;               // summed QrBlockStatus counters (downdate_norms)
+  int guarded_columns = 0;
   float residual_norm = 0.0f;
   std::uint32_t status = 0;                // Fp32StatusBit, OR over blocks and back substitution
   std::uint32_t flags = 0;                 // Fp32Flag, sticky over the whole solve
