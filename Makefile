@@ -49,7 +49,11 @@ yosys-smoke: deps ## Yosys elaboration check (hierarchy, proc, check -assert) of
 	    { tail -20 $(BUILD)/yosys/$$top.smoke.log; exit 1; }; \
 	done
 
-test: lint yosys-smoke build ## everything CI runs: lint, Yosys smoke, all tests
+# Lint and the Yosys smoke check run beside CMake's configure step (one core each):
+# all three are serial, and the build after them takes both cores.
+test: deps ## everything CI runs: lint, Yosys smoke, all tests
+	@$(MAKE) --no-print-directory -j$(JOBS) lint yosys-smoke configure
+	@$(MAKE) --no-print-directory build
 	@rm -rf $(RESULTS)/fp_verify $(RESULTS)/qr_verify $(RESULTS)/chain_verify
 	cd $(BUILD) && ctest -j$(JOBS) --output-on-failure
 	$(PY) scripts/results.py merge-fp $(RESULTS)

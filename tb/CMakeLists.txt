@@ -18,9 +18,98 @@ execute_process(COMMAND sed "/^module CARRY4(/,/^endmodule/d" ${FGA_CELLS_SIM_SY
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "could not filter ${FGA_CELLS_SIM_SYSTEM}")
 endif()
+# ---------------------------------------------------------------- Yosys netlists
+# The benches also simulate Yosys netlists of the RTL. verilate() reads its sources
+# when CMake configures, so the netlists are made then, and again when a source
+# changes (the sources are configure dependencies). fga_netlist(<out> <top> <kind>
+# [-set P V]... -- <sources>) queues one if it is missing or older than a source;
+# fga_netlists_make() runs the queue at once, one Yosys process per netlist.
+set(FGA_NETLIST_QUEUE)
+function(fga_netlist out top kind)
+  list(FIND ARGN "--" sep)
+  math(EXPR first "${sep} + 1")
+  list(SUBLIST ARGN ${first} -1 srcs)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${srcs})
+  foreach(src ${srcs} ${PROJECT_SOURCE_DIR}/synth/netlist.sh)
+    if(NOT EXISTS ${out} OR ${src} IS_NEWER_THAN ${out})
+      message(STATUS "Yosys ${kind} netlist of ${top}: queued")
+      set(FGA_NETLIST_QUEUE ${FGA_NETLIST_QUEUE}
+          COMMAND ${PROJECT_SOURCE_DIR}/synth/netlist.sh ${top} ${kind} ${out} ${ARGN}
+          PARENT_SCOPE)
+      set_property(GLOBAL APPEND PROPERTY FGA_NETLIST_OUTS ${out})
+      return()
+    endif()
+  endforeach()
+endfunction()
+# execute_process runs its COMMANDs at the same time (as a pipeline whose pipes
+# netlist.sh does not use); RESULTS_VARIABLE has one exit code per netlist.
+function(fga_netlists_make)
+  if(NOT FGA_NETLIST_QUEUE)
+    return()
+  endif()
+  get_property(outs GLOBAL PROPERTY FGA_NETLIST_OUTS)
+  list(LENGTH outs n)
+  message(STATUS "Yosys: making ${n} netlists at once")
+  execute_process(${FGA_NETLIST_QUEUE} RESULTS_VARIABLE rcs)
+  set(failed)
+  foreach(out rc IN ZIP_LISTS outs rcs)
+    if(NOT rc EQUAL 0)
+      file(REMOVE ${out})
+      list(APPEND failed ${out})
+    endif()
+  endforeach()
+  if(failed)
+    message(FATAL_ERROR "Yosys netlist failed (its .log beside it says why): ${failed}")
+  endif()
+endfunction()
+
+file(GLOB FGA_RTL_FP_ALL CONFIGURE_DEPENDS ${FGA_RTL_DIR}/fp/*.sv)
+file(GLOB FGA_RTL_QR_SRCS CONFIGURE_DEPENDS ${FGA_RTL_DIR}/qr/*.sv)
+file(GLOB FGA_RTL_CHAIN_SRCS CONFIGURE_DEPENDS ${FGA_RTL_DIR}/mem/*.sv ${FGA_RTL_DIR}/bsub/*.sv
+     ${FGA_RTL_DIR}/top/*.sv)
+set(FGA_QR_SRCS ${FGA_RTL_DIR}/fga_pkg.sv ${FGA_RTL_FP_ALL} ${FGA_RTL_QR_SRCS})
+set(FGA_TOP_SRCS ${FGA_QR_SRCS} ${FGA_RTL_CHAIN_SRCS})
+set(FGA_BENCH_TAG_WIDTH 8)
+# Each FP unit's sources: the common ones, its fga_<op>_*.sv helpers and itself.
+function(fga_fp_unit_srcs unit out)
+  string(REPLACE "fga_fp_" "" op ${unit})
+  file(GLOB helpers CONFIGURE_DEPENDS ${FGA_RTL_DIR}/fp/fga_${op}_*.sv)
+  set(${out} ${FGA_RTL_FP_COMMON} ${helpers} ${FGA_RTL_DIR}/fp/${unit}.sv PARENT_SCOPE)
+endfunction()
+set(FGA_FP_UNITS fga_fp_add fga_fp_mul fga_fp_div fga_fp_sqrt)
+foreach(unit ${FGA_FP_UNITS})
+  fga_fp_unit_srcs(${unit} srcs)
+  foreach(kind proc xc7)
+    fga_netlist(${CMAKE_CURRENT_BINARY_DIR}/netlist/${unit}_${kind}.v ${unit} ${kind}
+                -set TagWidth ${FGA_BENCH_TAG_WIDTH} -- ${srcs})
+  endforeach()
+endforeach()
+# The engine and the top at small configurations (the benches read them back).
+set(FGA_QR_NETLIST ${CMAKE_CURRENT_BINARY_DIR}/netlist/fga_qr_engine_proc.v)
+fga_netlist(${FGA_QR_NETLIST} fga_qr_engine proc
+            -set NU 2 -set Lanes 2 -set Contexts 2 -set Groups 1 -- ${FGA_QR_SRCS})
+set(FGA_TOP_NETLIST ${CMAKE_CURRENT_BINARY_DIR}/netlist/fga_top_proc.v)
+fga_netlist(${FGA_TOP_NETLIST} fga_top proc -set MaxKeyframes 8 -set MemWords 4096 -set NU 3
+            -set Lanes 2 -set Contexts 2 -- ${FGA_TOP_SRCS})
+fga_netlists_make()
+
 set(FGA_VERILATOR_ARGS --assert --x-assign unique --x-initial unique -O3
     -Wno-fatal -Wno-lint -Wno-style)
-set(FGA_BENCH_TAG_WIDTH 8)
+
+# fga_verilate(<target> [OPT_FAST <flags>] <verilate() args>): verilate() with FST
+# tracing and the Verilated code's own optimization levels, for a build that fits
+# CI: the code that runs once (constructors, trace declarations: the *__Slow.cpp
+# files) at -O0, the per-cycle code at -O1 unless OPT_FAST says otherwise. At the
+# build type's -O3 the slow files took 40 % of the build's compile time (the
+# fga_top netlist's trace declarations alone 4 minutes) and a per-cycle file 3.5
+# times longer than at -O1; docs/verification.md gives the build and test times.
+function(fga_verilate target)
+  cmake_parse_arguments(FV "" "OPT_FAST" "" ${ARGN})
+  if(NOT FV_OPT_FAST)
+    set(FV_OPT_FAST -O1)
+  endif()
+  verilate(${target} TRACE_FST OPT_SLOW -O0 OPT_FAST ${FV_OPT_FAST} ${FV_UNPARSED_ARGUMENTS})
+endfunction()
 
 add_library(fga_tb_common STATIC tb_options.cpp tb_main.cpp)
 target_include_directories(fga_tb_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -38,9 +127,7 @@ target_link_libraries(fga_fp_oracle PUBLIC fga_tb_common)
 # fga_fp_unit_bench(<unit> <bench source>): RTL + proc + xc7 models in one executable.
 function(fga_fp_unit_bench unit source)
   set(exe tb_${unit})
-  string(REPLACE "fga_fp_" "" op ${unit})
-  file(GLOB unit_helpers CONFIGURE_DEPENDS ${FGA_RTL_DIR}/fp/fga_${op}_*.sv)
-  set(FGA_RTL_FP_SRCS ${FGA_RTL_FP_COMMON} ${unit_helpers} ${FGA_RTL_DIR}/fp/${unit}.sv)
+  fga_fp_unit_srcs(${unit} FGA_RTL_FP_SRCS)
   add_executable(${exe} ${source})
   target_link_libraries(${exe} PRIVATE fga_fp_oracle)
   # The default Depth as the RTL declares it: the bench checks that the latency is that.
@@ -48,32 +135,12 @@ function(fga_fp_unit_bench unit source)
        REGEX "parameter int unsigned Depth +=")
   string(REGEX REPLACE ".*Depth += *([0-9]+).*" "\\1" depth "${depth_line}")
   target_compile_definitions(${exe} PRIVATE FGA_UNIT_DEPTH=${depth})
-  verilate(${exe} PREFIX V${unit} TOP_MODULE ${unit} TRACE_FST
+  fga_verilate(${exe} PREFIX V${unit} TOP_MODULE ${unit}
     SOURCES ${FGA_RTL_FP_SRCS}
     INCLUDE_DIRS ${FGA_RTL_DIR} ${FGA_RTL_DIR}/fp
     VERILATOR_ARGS ${FGA_VERILATOR_ARGS} -DFGA_MUTANTS -GTagWidth=${FGA_BENCH_TAG_WIDTH})
   foreach(kind proc xc7)
     set(netlist ${CMAKE_CURRENT_BINARY_DIR}/netlist/${unit}_${kind}.v)
-    # verilate() reads its sources when CMake configures, so the netlist is made then,
-    # and again whenever an RTL source changes (they are configure dependencies).
-    set(stale FALSE)
-    foreach(src ${FGA_RTL_FP_SRCS} ${PROJECT_SOURCE_DIR}/synth/netlist.sh)
-      if(NOT EXISTS ${netlist} OR ${src} IS_NEWER_THAN ${netlist})
-        set(stale TRUE)
-      endif()
-    endforeach()
-    if(stale)
-      message(STATUS "Yosys ${kind} netlist of ${unit}")
-      execute_process(
-        COMMAND ${PROJECT_SOURCE_DIR}/synth/netlist.sh ${unit} ${kind} ${netlist}
-                -set TagWidth ${FGA_BENCH_TAG_WIDTH} -- ${FGA_RTL_FP_SRCS}
-        RESULT_VARIABLE rc)
-      if(NOT rc EQUAL 0)
-        file(REMOVE ${netlist})
-        message(FATAL_ERROR "Yosys ${kind} netlist of ${unit} failed")
-      endif()
-    endif()
-    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FGA_RTL_FP_SRCS})
     set(netlist_srcs ${netlist})
     set(extra_args)
     if(kind STREQUAL "xc7")
@@ -82,7 +149,7 @@ function(fga_fp_unit_bench unit source)
       list(APPEND extra_args -Wno-MULTIDRIVEN -Wno-COMBDLY
            -Wno-INITIALDLY --bbox-unsup)
     endif()
-    verilate(${exe} PREFIX V${unit}_${kind} TOP_MODULE ${unit}_${kind} TRACE_FST
+    fga_verilate(${exe} PREFIX V${unit}_${kind} TOP_MODULE ${unit}_${kind}
       SOURCES ${netlist_srcs}
       VERILATOR_ARGS ${FGA_VERILATOR_ARGS} ${extra_args})
   endforeach()
@@ -90,7 +157,7 @@ function(fga_fp_unit_bench unit source)
     PROPERTIES LABELS "fp" TIMEOUT 900 FIXTURES_SETUP fp_samples)
 endfunction()
 
-foreach(unit fga_fp_add fga_fp_mul fga_fp_div fga_fp_sqrt)
+foreach(unit ${FGA_FP_UNITS})
   if(EXISTS ${FGA_RTL_DIR}/fp/${unit}.sv AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fp/tb_${unit}.cpp)
     fga_fp_unit_bench(${unit} fp/tb_${unit}.cpp)
   endif()
@@ -130,9 +197,6 @@ function(fga_qr_default name out)
   set(${out} ${value} PARENT_SCOPE)
 endfunction()
 
-file(GLOB FGA_RTL_QR_SRCS CONFIGURE_DEPENDS ${FGA_RTL_DIR}/qr/*.sv)
-file(GLOB FGA_RTL_FP_ALL CONFIGURE_DEPENDS ${FGA_RTL_DIR}/fp/*.sv)
-set(FGA_QR_SRCS ${FGA_RTL_DIR}/fga_pkg.sv ${FGA_RTL_FP_ALL} ${FGA_RTL_QR_SRCS})
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FGA_QR_SRCS})
 # --unroll-count: the engine's per-column state loops run over Contexts x MaxCols entries.
 set(FGA_QR_VERILATOR_ARGS ${FGA_VERILATOR_ARGS} --unroll-count 1024 -DFGA_MUTANTS)
@@ -144,7 +208,7 @@ message(STATUS "fga_qr_engine defaults: NU ${FGA_QR_NU}, Lanes ${FGA_QR_LANES}, 
                "Contexts ${FGA_QR_CONTEXTS}, Groups ${FGA_QR_GROUPS}")
 # fga_qr_engine_model(<exe> <prefix> [verilator args]): one Verilated engine in <exe>.
 function(fga_qr_engine_model exe prefix)
-  verilate(${exe} PREFIX ${prefix} TOP_MODULE fga_qr_engine TRACE_FST
+  fga_verilate(${exe} PREFIX ${prefix} TOP_MODULE fga_qr_engine
     SOURCES ${FGA_QR_SRCS}
     INCLUDE_DIRS ${FGA_RTL_DIR} ${FGA_RTL_DIR}/fp ${FGA_RTL_DIR}/qr
     VERILATOR_ARGS ${FGA_QR_VERILATOR_ARGS} ${ARGN})
@@ -163,31 +227,12 @@ add_test(NAME QrEngineColumnTimeline
 set_tests_properties(QrEngineColumnTimeline PROPERTIES LABELS "qr" TIMEOUT 600)
 
 # The same bench on the Yosys proc netlist of a small configuration (what Yosys
-# understood of the RTL), made when CMake configures and again when the RTL changes.
-set(FGA_QR_NETLIST_PARAMS -set NU 2 -set Lanes 2 -set Contexts 2 -set Groups 1)
-set(FGA_QR_NETLIST ${CMAKE_CURRENT_BINARY_DIR}/netlist/fga_qr_engine_proc.v)
-set(stale FALSE)
-foreach(src ${FGA_QR_SRCS} ${PROJECT_SOURCE_DIR}/synth/netlist.sh)
-  if(NOT EXISTS ${FGA_QR_NETLIST} OR ${src} IS_NEWER_THAN ${FGA_QR_NETLIST})
-    set(stale TRUE)
-  endif()
-endforeach()
-if(stale)
-  message(STATUS "Yosys proc netlist of fga_qr_engine (NU 2, Lanes 2, Contexts 2)")
-  execute_process(
-    COMMAND ${PROJECT_SOURCE_DIR}/synth/netlist.sh fga_qr_engine proc ${FGA_QR_NETLIST}
-            ${FGA_QR_NETLIST_PARAMS} -- ${FGA_QR_SRCS}
-    RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    file(REMOVE ${FGA_QR_NETLIST})
-    message(FATAL_ERROR "Yosys proc netlist of fga_qr_engine failed")
-  endif()
-endif()
+# understood of the RTL; the netlist section above makes it).
 add_executable(tb_fga_qr_engine_proc qr/tb_fga_qr_engine.cpp)
 target_link_libraries(tb_fga_qr_engine_proc PRIVATE fga_qr_tb)
 target_compile_definitions(tb_fga_qr_engine_proc PRIVATE FGA_QR_NETLIST FGA_QR_NU=2 FGA_QR_LANES=2
                            FGA_QR_CONTEXTS=2 FGA_QR_GROUPS=1)
-verilate(tb_fga_qr_engine_proc PREFIX Vfga_qr_engine_proc TOP_MODULE fga_qr_engine_proc TRACE_FST
+fga_verilate(tb_fga_qr_engine_proc PREFIX Vfga_qr_engine_proc TOP_MODULE fga_qr_engine_proc
   SOURCES ${FGA_QR_NETLIST}
   VERILATOR_ARGS ${FGA_VERILATOR_ARGS} --unroll-count 1024 -Wno-MULTIDRIVEN)
 gtest_discover_tests(tb_fga_qr_engine_proc DISCOVERY_MODE PRE_TEST

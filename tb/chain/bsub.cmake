@@ -5,7 +5,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FGA_BSUB_SRCS})
 add_executable(tb_fga_bsub ${CMAKE_CURRENT_SOURCE_DIR}/chain/tb_fga_bsub.cpp)
 # fga_qr_tb: the LIO windows of the QR bench (and, through it, fga_model, fga_tb_common).
 target_link_libraries(tb_fga_bsub PRIVATE fga_qr_tb fga_model fga_tb_common)
-verilate(tb_fga_bsub PREFIX Vfga_bsub TOP_MODULE fga_bsub TRACE_FST
+fga_verilate(tb_fga_bsub PREFIX Vfga_bsub TOP_MODULE fga_bsub
   SOURCES ${FGA_BSUB_SRCS}
   INCLUDE_DIRS ${FGA_RTL_DIR} ${FGA_RTL_DIR}/fp
   VERILATOR_ARGS ${FGA_VERILATOR_ARGS} -DFGA_MUTANTS)
