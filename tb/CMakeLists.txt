@@ -93,8 +93,11 @@ fga_netlist(${FGA_TOP_NETLIST} fga_top proc -set MaxKeyframes 8 -set MemWords 40
             -set Lanes 2 -set Contexts 2 -- ${FGA_TOP_SRCS})
 fga_netlists_make()
 
+# --output-split-cfuncs/-ctrace: functions of at most 500 statements. Unsplit, the
+# engine's combinational update was one function of 8,700 lines that g++ -O1 took
+# 334 s to compile (2.4 s split; the whole NU 2, Lanes 8 sweep model 105 s of CPU).
 set(FGA_VERILATOR_ARGS --assert --x-assign unique --x-initial unique -O3
-    -Wno-fatal -Wno-lint -Wno-style)
+    --output-split-cfuncs 500 --output-split-ctrace 500 -Wno-fatal -Wno-lint -Wno-style)
 
 # fga_verilate(<target> [OPT_FAST <flags>] <verilate() args>): verilate() with FST
 # tracing and the Verilated code's own optimization levels, for a build that fits
