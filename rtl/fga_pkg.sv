@@ -62,6 +62,7 @@ package fga_pkg;
   localparam int unsigned MUT_QR_LATE         = 21;  // pivot evaluated before its last update
   localparam int unsigned MUT_QR_TAG          = 22;  // output header carries another context's tag
   localparam int unsigned MUT_QR_EARLY_ROW    = 23;  // pivot row's term before v_0 is published
+  localparam int unsigned MUT_QR_GUARD        = 24;  // down-dating's guard without its lower bound
   // Chain solver mutants (rtl/mem/, rtl/bsub/, rtl/top/).
   localparam int unsigned MUT_BSUB_ORDER      = 30;  // back substitution: T part in increasing c
   localparam int unsigned MUT_BSUB_STALE      = 31;  // back substitution: T part uses +0 for delta_{j+1}
@@ -76,6 +77,11 @@ package fga_pkg;
   // D-phase term may follow the one before on its partial QR_ADD_LAT cycles later) and
   // gives a two-level tree.
   localparam int unsigned QR_K         = 4;
+  // Norm down-dating (docs/arithmetic-order.md, "Norm down-dating"): column k's sum of
+  // squares from the sum q_k formed before reflection k - 1, guarded (shift G below). The
+  // model's acceleratorOrder() and the benches' qrEngineOrder() follow this switch.
+  localparam bit          QR_DOWNDATE  = 1'b1;
+  localparam int unsigned QR_GUARD_SHIFT = 1;  // kDowndateGuardShift
   localparam int unsigned QR_KBITS     = $clog2(QR_K);  // partial index width
   localparam int unsigned QR_ROW_BITS  = 6;   // row index; MaxRows <= 64
   localparam int unsigned QR_COL_BITS  = 6;   // column index and count; MaxCols <= 32

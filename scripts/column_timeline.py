@@ -16,7 +16,7 @@ import argparse
 import sys
 from collections import defaultdict
 
-EVAL = ["EDot", "ETree", "ECheck", "ESqrt", "EV0", "EDiv", "EPub"]
+EVAL = ["EDot", "ETree", "ECheck", "EWaitG", "EAnn", "EQDot", "ESqrt", "EV0", "EDiv", "EPub"]
 JOB = ["TDot", "TTree", "TRow", "TScale", "TUpd", "TDrain", "TIdle"]
 
 

@@ -284,6 +284,7 @@ Fp32Order acceleratorOrder() {
   Fp32Order order;
   order.reduction_width = 4;  // fga_pkg::QR_K
   order.skip_structural_zeros = true;
+  order.downdate_norms = kAcceleratorDowndate;
   return order;
 }
 

@@ -280,7 +280,9 @@ TEST(Fp32Downdate, ChainAgreesWithFp64) {
   for (const char* name : {"walking", "park", "kitti-gps"}) {
     const LinearWindow w = testutil::deadReckoningWindow(name, 30, 3);
     const LinearSolution ref = solveChainSerial(w);
-    const Fp32Solution plain = solveChainFp32(w, acceleratorOrder());
+    Fp32Order directOrder = acceleratorOrder();
+    directOrder.downdate_norms = false;
+    const Fp32Solution plain = solveChainFp32(w, directOrder);
     const LinearSolution direct = toLinearSolution(plain);
     const Fp32Solution f = solveChainFp32(w, order);
     const LinearSolution got = toLinearSolution(f);

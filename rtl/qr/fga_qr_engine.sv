@@ -59,6 +59,7 @@ module fga_qr_engine #(
   end
 
   localparam int unsigned CtxBits  = $clog2(Contexts);
+  localparam bit          Downdate = fga_pkg::QR_DOWNDATE;  // norm down-dating (fga_qr_evaluate)
   localparam int unsigned ColBits  = $clog2(MaxCols);
   localparam int unsigned AddrBits = CtxBits + 6;
   localparam int unsigned UPG      = NU / Groups;                 // units per group
@@ -311,6 +312,7 @@ module fga_qr_engine #(
   logic [1:0]            ev_aux_req;
   logic [2*AddrBits-1:0] ev_aux_addr;
   logic [2*ColBits-1:0]  ev_aux_col;
+  logic [1:0]            ev_aux_q;   // a read of column k + 1 for down-dating's q_{k+1}
   logic [1:0]            ev_v_we;
   logic [2*(CtxBits+7)-1:0] ev_v_addr;
   logic [63:0]           ev_v_data;
@@ -338,7 +340,7 @@ module fga_qr_engine #(
     ev_start    = 1'b0;
     ev_ctx      = '0;
     for (int c = 0; c < Contexts; c++) begin
-      logic [5:0] kc, lc;
+      logic [5:0] kc, lc, fneed;
       logic       pivot_ready, res_ready, early;
       kc    = kev_q[c];
       lc    = cols_of[c] - 6'd1;
@@ -346,8 +348,14 @@ module fga_qr_engine #(
       // Evaluate unit then reads each row only once its write has landed (pend_q).
       early = kc != 6'd0 && applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc - 6'd1 &&
               busy_q[c*MaxCols + 32'(kc[ColBits-1:0])];
+      // A forwarded row r is in once fdone_q > r. Down-dating: pivot k's sum q_{k+1} reads
+      // column k + 1's rows k .., so the pivot waits for row k + 1 too (the job of
+      // reflection k holding column k + 1 then waits only for the Evaluate unit's reads,
+      // never for the block before: two such jobs could hold an Update unit's two threads
+      // while that block needs it).
+      fneed = (Downdate && kc + 6'd1 < nelim_of[c]) ? kc + 6'd1 : kc;
       pivot_ready = (kc < nelim_of[c]) && loaded[c][kc[ColBits-1:0]] &&
-                    (kc >= fwd_of[c] || fdone_q[c] > kc || (fwd_mut && fdone_q[c] == kc)) &&
+                    (fneed >= fwd_of[c] || fdone_q[c] > fneed || (fwd_mut && fdone_q[c] == kc)) &&
                     !sl_valid_q[c*2 + 32'(kc[0])] &&
                     !sl_ann_q[c*2 + 32'(kc[0])] &&
                     (early || (applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc &&
@@ -377,6 +385,29 @@ module fga_qr_engine #(
                   (last < k) ? 64'd0 : (pk & rows_from(k));
   end
 
+  // Down-dating: column k + 1 of each context (k = its pivot) ready for the sum q_{k+1}
+  // (reflection k - 1 applied, its last write landed; the column loaded and its forwarded
+  // rows in),
+  // and its rows k .. that may be non-zero.
+  logic [Contexts-1:0]    ev_q_ready;
+  logic [Contexts*64-1:0] ev_q_rows;
+  logic [Contexts*6-1:0]  ev_q_k;     // each thread's pivot (kev_q moves on at its publication)
+  logic [Contexts*2-1:0]  ev_q_hold;  // per reflection slot: column k + 1 not yet read
+  always_comb begin
+    for (int c = 0; c < Contexts; c++) begin
+      logic [5:0] kc, j;
+      kc = ev_q_k[c*6 +: 6];
+      j  = kc + 6'd1;
+      // (Reflection k's job may hold the column already: its writes wait for the
+      // publication, and the publication for these reads.)
+      ev_q_ready[c] = 32'(j) < MaxCols && loaded[c][j[ColBits-1:0]] &&
+                      applied_q[c*MaxCols + 32'(j[ColBits-1:0])] == kc &&
+                      (j >= fwd_of[c] || fdone_q[c] > j || fwd_mut) ||
+                      cst_q[c] == CtxDrain;  // a block rejected late: its reads are moot
+      ev_q_rows[c*64 +: 64] = pat_q[c*MaxCols + 32'(j[ColBits-1:0])] & rows_from(kc);
+    end
+  end
+
   // Of the last two blocks loaded, the older one's Evaluate thread goes first while it
   // is eliminated (in a chain the younger block waits for the older one's rows).
   logic [CtxBits-1:0] ld_last_q, ld_prev_q, ev_prio;
@@ -392,8 +423,9 @@ module fga_qr_engine #(
   assign ev_prio = working[ld_prev_q] ? ld_prev_q : ld_last_q;
 
   fga_qr_evaluate #(
-    .Threads(Contexts),
-    .ColBits(ColBits)
+    .Threads (Contexts),
+    .ColBits (ColBits),
+    .Downdate(Downdate)
   ) u_evaluate (
     .clk_i      (clk_i),
     .rst_ni     (rst_ni),
@@ -402,14 +434,20 @@ module fga_qr_engine #(
     .residual_i (ev_residual),
     .ctx_i      (ev_ctx),
     .k_i        (ev_k),
+    .nelim_i    (nelim_of[ev_ctx]),
     .col_i      (ev_col),
     .rows_i     (ev_rows),
     .pat_i      (ev_pat),
     .pend_i     (pend_flat),
     .prio_i     (ev_prio),
+    .q_k_o      (ev_q_k),
+    .q_ready_i  (ev_q_ready),
+    .q_rows_i   (ev_q_rows),
+    .q_hold_o   (ev_q_hold),
     .aux_req_o  (ev_aux_req),
     .aux_addr_o (ev_aux_addr),
     .aux_col_o  (ev_aux_col),
+    .aux_q_o    (ev_aux_q),
     .aux_data_i ({aux2_data, aux_data}),
     .v_we_o     (ev_v_we),
     .v_addr_o   (ev_v_addr),
@@ -470,14 +508,16 @@ module fga_qr_engine #(
   end
 
   // The slots as the Update units see them, {context, k mod 2}, padded to a power of two.
-  logic [2**(CtxBits+1)-1:0]    slot_v0_flat, slot_pub_flat;
+  logic [2**(CtxBits+1)-1:0]    slot_v0_flat, slot_pub_flat, slot_hold_flat;
   logic [2**(CtxBits+1)*32-1:0] slot_beta_flat;
   always_comb begin
     slot_v0_flat   = '0;
     slot_pub_flat  = '0;
+    slot_hold_flat = '0;
     slot_beta_flat = '0;
     for (int e = 0; e < Contexts * 2; e++) begin
       slot_v0_flat[e]           = sl_v0_q[e];
+      slot_hold_flat[e]         = ev_q_hold[e];
       slot_pub_flat[e]          = sl_valid_q[e];
       slot_beta_flat[e*32 +: 32] = sl_beta_q[e];
     end
@@ -592,6 +632,7 @@ module fga_qr_engine #(
       .job_s_i       (job_s_of[u]),
       .slot_v0_i     (slot_v0_flat),
       .slot_pub_i    (slot_pub_flat),
+      .slot_hold_i   (slot_hold_flat),
       .slot_beta_i   (slot_beta_flat),
       .job_lane_en_i (job_lane_en[u]),
       .job_lane_col_i(job_lane_col[u]),
@@ -1190,7 +1231,9 @@ module fga_qr_engine #(
     assign req         = ev_aux_req[l];
     assign a           = ev_aux_addr[l*AddrBits +: AddrBits];
     assign rd_ctx      = a[AddrBits-1:6];
-    assign row_pending = pend_flat[32'(rd_ctx)*64 + 32'(a[5:0])];
+    // (A read of column k + 1 for down-dating's q_{k+1} is not the pivot's: the job of
+    // reflection k holding that column writes it only after those reads.)
+    assign row_pending = pend_flat[32'(rd_ctx)*64 + 32'(a[5:0])] && !ev_aux_q[l];
     assign row_unfwd   = a[5:0] < fwd_of[rd_ctx] && a[5:0] >= fdone_q[rd_ctx];
     assert property (@(posedge clk_i) disable iff (!rst_ni) req |-> (!row_pending || late_mutant));
     assert property (@(posedge clk_i) disable iff (!rst_ni) req |-> (!row_unfwd || fwd_mut));

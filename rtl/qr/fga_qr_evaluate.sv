@@ -15,15 +15,30 @@
 // Residual mode: s = sumsq of the given rows of the given column, relative row index
 // r - k (k = n_elim), +0 when there is no row.
 //
+// Norm down-dating (Downdate, docs/arithmetic-order.md "Norm down-dating"): each pivot
+// k + 1 < n_elim's thread also forms q_{k+1}, the sum of squares of column k + 1's rows
+// k .. that may be non-zero, once reflection k - 1 has landed there (q_ready_i), in a
+// second bank of partials; until those reads are done, the job of reflection k holding
+// column k + 1 holds its scale (q_hold_o), so that it writes the column only after them.
+// Pivot k >= 1 then reads y = R_{k-1,k} first (the
+// down-date pipe: d = q_k - y * y and the guard q_k / 2 <= d <= q_k on the bit
+// patterns) and copies S into the v buffer without arithmetic; a kept d is s (the scalar
+// path starts at once, the announcement follows the copy), a rejected one sends the
+// thread over S again with today's sum of squares.
+//
 // Two lanes (one when Threads = 1): thread t issues on lane t mod 2, each with its own
 // read port and v-buffer write port, so two threads' pivot reads go side by side. On
 // each lane one operation issues per cycle (the thread prio_i first, then a tree or
-// scalar op before a pivot read, the lowest-numbered thread first), with the Update
-// units' readiness rules (fga_qr_update); the lane's partial bank t / 2 is the thread's.
+// scalar op before a read, the lowest-numbered thread first), with the Update
+// units' readiness rules (fga_qr_update); the lane's partial banks t / 2 (the sums of
+// squares) and TpL + t / 2 (q) are the thread's. Each thread has a stream machine (reads,
+// trees, the announcement) and a scalar machine (square root to publication), so that a
+// kept d starts the scalar path while S is still being copied.
 // The square root, the divide and the publication take one thread per cycle each.
 module fga_qr_evaluate #(
-  parameter int unsigned Threads = 4,  // = the engine's Contexts
-  parameter int unsigned ColBits = 5,
+  parameter int unsigned Threads  = 4,  // = the engine's Contexts
+  parameter int unsigned ColBits  = 5,
+  parameter bit          Downdate = fga_pkg::QR_DOWNDATE,
   // Derived; leave at their defaults.
   parameter int unsigned TBits   = (Threads > 1) ? $clog2(Threads) : 1,
   parameter int unsigned ELanes  = (Threads > 1) ? 2 : 1,         // lanes
@@ -37,16 +52,26 @@ module fga_qr_evaluate #(
   input  logic                 residual_i,
   input  logic [TBits-1:0]     ctx_i,
   input  logic [5:0]           k_i,      // pivot column (pivot mode), n_elim (residual mode)
+  input  logic [5:0]           nelim_i,  // the block's n_elim (pivot mode, down-dating)
   input  logic [ColBits-1:0]   col_i,    // column read
   input  logic [63:0]          rows_i,   // rows read: S, or the residual rows
   input  logic [63:0]          pat_i,    // the column's pattern: rows outside read as +0
   input  logic [Threads*64-1:0] pend_i,  // per context: rows whose update has not landed
   input  logic [TBits-1:0]     prio_i,   // the thread that goes first (the oldest block)
+  // Down-dating, per context: column k + 1 (k = its pivot) has reflection k - 1 landed,
+  // and its rows k .. that may be non-zero
+  output logic [Threads*6-1:0]  q_k_o,      // each thread's pivot k
+  input  logic [Threads-1:0]    q_ready_i,
+  input  logic [Threads*64-1:0] q_rows_i,
+  // Per reflection slot {context, k mod 2}: column k + 1's rows not yet read for q_{k+1};
+  // the Update unit's job holding column k + 1 holds its scale (then its writes) meanwhile
+  output logic [Threads*2-1:0]  q_hold_o,
   // Bank read ports, one per lane (lane 0's is shared with the engine's copy and output;
   // this unit has priority)
   output logic [ELanes-1:0]           aux_req_o,
   output logic [ELanes*(TBits+6)-1:0] aux_addr_o,
   output logic [ELanes*ColBits-1:0]   aux_col_o,
+  output logic [ELanes-1:0]           aux_q_o,     // the read is for q_{k+1} (column k + 1)
   input  logic [ELanes*32-1:0]        aux_data_i,
   // v buffer write ports, one per lane
   output logic [ELanes-1:0]           v_we_o,
@@ -81,13 +106,17 @@ module fga_qr_evaluate #(
   localparam int unsigned KBits    = fga_pkg::QR_KBITS;
   // A multiply's result leaves with that of an add issued ResGap cycles before it.
   localparam int unsigned ResGap   = fga_pkg::QR_ADD_LAT - fga_pkg::QR_MUL_LAT;
+  localparam int unsigned Banks    = 2 * TpL;  // per lane: sums of squares, then q
+  localparam int unsigned LBBits   = (Banks > 1) ? $clog2(Banks) : 1;
   if (fga_pkg::QR_ADD_LAT <= fga_pkg::QR_MUL_LAT) begin : g_lat_check
     $error("fga_qr_evaluate: the scalar schedule needs QR_ADD_LAT > QR_MUL_LAT");
   end
 
-  typedef enum logic [3:0] {
-    EIdle, EInit, EDot, ETree, EWaitS, ECheck, ESqrt, ESqrtWait, EV0, EMulP, EWaitP, EQ, EWaitQ,
-    EDiv, EDivWait, EPub
+  // Stream phases (ph_q: reads, trees, the announcement) and scalar phases (sc_q: square
+  // root to publication, EIdle when none) of one thread, in one type for the phase log.
+  typedef enum logic [4:0] {
+    EIdle, EInit, EDot, ETree, EWaitS, ECheck, EWaitG, EAnn, EQWait, EQInit, EQDot, EQTree,
+    EQWaitS, EQLatch, ESqrt, ESqrtWait, EV0, EMulP, EWaitP, EQ, EWaitQ, EDiv, EDivWait, EPub
   } phase_e;
 
   // Scalar results, by kind (with the thread in the lane's result id).
@@ -95,11 +124,19 @@ module fga_qr_evaluate #(
   localparam logic [1:0] IdP  = 2'd1;  // x_0 * alpha
   localparam logic [1:0] IdQ  = 2'd2;  // s - x_0 * alpha
 
+  // What a read is for (the issue register's rd field).
+  localparam logic [1:0] RdSum  = 2'd0;  // a term of the sum of squares (and the copy, pivot)
+  localparam logic [1:0] RdCopy = 2'd1;  // the copy into the v buffer only
+  localparam logic [1:0] RdY    = 2'd2;  // y = R_{k-1,k}, into the down-date pipe
+  localparam logic [1:0] RdQ    = 2'd3;  // a term of q_{k+1} (column k + 1, bank q)
+
   // ---------------------------------------------------------------------------
   // Threads
   // ---------------------------------------------------------------------------
   phase_e      ph_q [Threads];
   phase_e      ph_d [Threads];
+  phase_e      sc_q [Threads];
+  phase_e      sc_d [Threads];
   logic        residual_q [Threads];
   logic [5:0]  k_q [Threads];
   logic [ColBits-1:0] col_q [Threads];
@@ -109,37 +146,55 @@ module fga_qr_evaluate #(
   logic [63:0] rem_d [Threads];
   logic [2:0]  step_q [Threads];
   logic [2:0]  step_d [Threads];
-  logic [3:0]  rdy_q [Threads*K];
-  logic [3:0]  rdy_d [Threads*K];
+  logic [3:0]  rdy_q [2*Threads*K];  // {bank (0 sums, 1 q), thread, partial}
+  logic [3:0]  rdy_d [2*Threads*K];
   logic [31:0] x0_q [Threads];
   logic [31:0] sum_q [Threads];
-  logic [31:0] alpha_q [Threads];
+  logic [31:0] root_q [Threads];
   logic [31:0] v0_q [Threads];
   logic [31:0] p_q [Threads];
   logic [31:0] q_q [Threads];
   logic [31:0] beta_q [Threads];
-  logic [4:0]  unit_flags_q [Threads];  // square root and divide (no package struct in an array)
+  logic [4:0]  unit_flags_q [Threads];  // square root, divide, down-date pipe, q of before
   logic [MulSlack-1:0] addhist_q [ELanes];  // per lane: a multiply-add issued 1..M cycles ago
   logic [MulSlack-1:0] addhist_d [ELanes];
   logic [ResGap-1:0]   reshist_q [ELanes];  // per lane: a scalar add issued 1..ResGap cycles ago
   logic [ResGap-1:0]   reshist_d [ELanes];
   logic [Threads-1:0]  v0_pend_q, v0_pend_d;       // v_0 known, not yet in the v buffer
   logic [Threads-1:0]  v0_in_q, v0_in_d;           // v_0 in the v buffer
+  logic [Threads-1:0]  x0_have_q, x0_have_d;       // x_0 read
+  logic [Threads-1:0]  ann_done_q, ann_done_d;     // this pivot's reflection announced
+  // Down-dating, per thread: this pivot down-dates (q_cur_q = q_k); its S is being copied
+  // without arithmetic; the guard kept / rejected d; the pivot needs q_{k+1} and has read
+  // its rows; q_next_q = q_{k+1} formed (q_nk_q = k + 1), its flags.
+  logic [Threads-1:0]  dd_q, dd_d, copy_q, copy_d, keep_q, keep_d, rej_q, rej_d;
+  logic [Threads-1:0]  qneed_q, qread_q, qread_d, qv_q, qv_d;
+  /* verilator lint_off UNUSEDSIGNAL */  // q_k feeds only the down-date pipe (Downdate = 1)
+  logic [31:0] q_cur_q [Threads];
+  /* verilator lint_on UNUSEDSIGNAL */
+  logic [31:0] q_next_q [Threads];
+  logic [5:0]  q_nk_q [Threads];
+  logic [4:0]  q_flags_q [Threads];
 
+  /* verilator lint_off UNUSEDSIGNAL */  // the guard's mutant: only with Downdate = 1
+  logic guard_mut;
+  /* verilator lint_on UNUSEDSIGNAL */
   logic swap, late;
   always_comb begin
     swap = 1'b0;
     late = 1'b0;
+    guard_mut = 1'b0;
 `ifdef FGA_MUTANTS
     swap = (mutant == fga_pkg::MUT_QR_SWAP_PAIR);
     late = (mutant == fga_pkg::MUT_QR_LATE);
+    guard_mut = (mutant == fga_pkg::MUT_QR_GUARD);
 `endif
   end
 
-  // Partial 0 of every bank of each lane (ECheck reads its sum there): thread t's in lane
-  // t mod ELanes, bank t / ELanes.
-  logic [ELanes*TpL*32-1:0] lane_acc0;
-  logic [Threads*32-1:0]    acc0;  // by thread
+  // Partial 0 of every bank of each lane: thread t's sums in lane t mod ELanes, bank
+  // t / ELanes, its q in bank TpL + t / ELanes.
+  logic [ELanes*Banks*32-1:0] lane_acc0;
+  logic [Threads*32-1:0]    acc0, acc0_q;  // by thread: the sum of squares, q
 
   // Lane (per lane), square root and divide results, with their thread.
   logic [ELanes-1:0]            lane_res_valid;
@@ -150,9 +205,18 @@ module fga_qr_evaluate #(
   logic [31:0]       sqrt_result, div_result;
   fga_pkg::fp_status_t sqrt_status, div_status;
 
+  // The down-date pipes' results (one pipe per lane): d of thread g_t, kept or not.
+  logic [ELanes-1:0]  g_valid, g_keep;
+  logic [TBits-1:0]   g_t [ELanes];
+  logic [31:0]        g_d [ELanes];
+  logic [4:0]         g_flags [ELanes];
+
   // What each thread would issue on the lane this cycle, and whether it may.
   logic              can [Threads];
+  logic              rd [Threads];       // the operation is a read (pivot, y, copy or q)
+  logic [1:0]        rkind [Threads];
   fga_pkg::lane_op_e op [Threads];
+  logic              bank_q_sel [Threads];  // the operation uses the q bank
   logic [5:0]        row [Threads];
   logic [KBits-1:0]  part [Threads];
   logic [KBits-1:0]  qa [Threads];
@@ -164,62 +228,105 @@ module fga_qr_evaluate #(
   logic              want_sqrt [Threads];
   logic              want_div [Threads];
   logic              want_pub [Threads];
+  logic [31:0]       alpha [Threads];
 
   // alpha = -sigma * sqrt(s): the square root with the sign opposite to x_0's (the sign
   // flip of a NaN is the canonical NaN again).
-  function automatic logic [31:0] alpha_of(input logic [31:0] root, input logic x0_neg);
-    alpha_of = (x0_neg || root[30:22] == 9'h1FF) ? root : {~root[31], root[30:0]};
+  function automatic logic [31:0] alpha_of(input logic [31:0] r, input logic x0_neg);
+    alpha_of = (x0_neg || r[30:22] == 9'h1FF) ? r : {~r[31], r[30:0]};
+  endfunction
+
+  // The guard of down-dating: d kept if q * 2^-G <= d <= q on the bit patterns, with q
+  // finite, positive and q * 2^-G normal: {sign, exponent} of q between G + 1 and 254 (so
+  // a -0 sum is rejected); a negative d or a NaN fails the upper bound.
+  function automatic logic guard_keeps(input logic [31:0] q, input logic [31:0] d,
+                                       input logic no_lower);
+    logic [31:0] shift;
+    shift = 32'(fga_pkg::QR_GUARD_SHIFT) << 23;
+    guard_keeps = 32'(q[31:23]) > 32'(fga_pkg::QR_GUARD_SHIFT) && q[31:23] < 9'h0FF &&
+                  d <= q && (no_lower || d >= q - shift);
   endfunction
 
   always_comb begin
     for (int t = 0; t < Threads; t++) begin
       logic [2*KBits-1:0] ab;
+      logic               qb_sel;
       row[t]  = fga_pkg::lowest_set64(rem_q[t]);
       part[t] = KBits'(row[t] - k_q[t]);
       ab      = fga_pkg::tree_step(step_q[t], swap);
       qa[t]   = ab[2*KBits-1:KBits];
       qb[t]   = ab[KBits-1:0];
+      alpha[t] = alpha_of(root_q[t], x0_q[t][31]);
+      qb_sel  = ph_q[t] == EQInit || ph_q[t] == EQDot || ph_q[t] == EQTree;
+      bank_q_sel[t] = qb_sel;
       can[t]  = 1'b0;
+      rd[t]   = 1'b0;
+      rkind[t] = RdSum;
       add_wait[t] = 1'b0;
       op[t]   = fga_pkg::LaneNop;
       opa[t]  = x0_q[t];
-      opb[t]  = alpha_q[t];
+      opb[t]  = alpha[t];
       rid[t]  = IdV0;
-      want_sqrt[t] = ph_q[t] == ESqrt;
-      want_div[t]  = ph_q[t] == EDiv;
-      // A reflection is published once its v_0 is in the v buffer.
-      want_pub[t]  = ph_q[t] == EPub && (residual_q[t] || sum_q[t][30:0] == 31'd0 || v0_in_q[t]);
+      want_sqrt[t] = sc_q[t] == ESqrt;
+      want_div[t]  = sc_q[t] == EDiv;
+      // A reflection is published once its v_0 is in the v buffer (after its
+      // announcement).
+      want_pub[t]  = sc_q[t] == EPub &&
+                     (residual_q[t] || sum_q[t][30:0] == 31'd0 || v0_in_q[t]);
+      // The stream's operation.
       unique case (ph_q[t])
-        EInit: begin
+        EInit, EQInit: begin
           op[t]  = fga_pkg::LaneInit;
           can[t] = 1'b1;
         end
         EDot: begin
           // A row still being updated by the pivot's last job waits for its write (the
           // mutant reads it at once).
-          op[t]  = fga_pkg::LaneDot;
-          can[t] = rdy_q[t*K + 32'(part[t])] <= ReadyAdd &&
-                   (!pend_i[t*64 + 32'(row[t])] || late);
+          rd[t]    = 1'b1;
+          rkind[t] = (dd_q[t] && row[t] + 6'd1 == k_q[t]) ? RdY : copy_q[t] ? RdCopy : RdSum;
+          op[t]    = (rkind[t] == RdSum) ? fga_pkg::LaneDot : fga_pkg::LaneNop;
+          can[t]   = (rkind[t] != RdSum || rdy_q[t*K + 32'(part[t])] <= ReadyAdd) &&
+                     (!pend_i[t*64 + 32'(row[t])] || late);
         end
-        ETree: begin
+        EQDot: begin
+          rd[t]    = 1'b1;
+          rkind[t] = RdQ;
+          op[t]    = fga_pkg::LaneDot;
+          can[t]   = rdy_q[(Threads + t)*K + 32'(part[t])] <= ReadyAdd;
+        end
+        ETree, EQTree: begin
+          int unsigned b;
+          b = qb_sel ? Threads + t : t;
           op[t]  = fga_pkg::LaneTree;
-          can[t] = rdy_q[t*K + 32'(qa[t])] <= 4'd1 && rdy_q[t*K + 32'(qb[t])] <= 4'd1 &&
+          can[t] = rdy_q[b*K + 32'(qa[t])] <= 4'd1 && rdy_q[b*K + 32'(qb[t])] <= 4'd1 &&
                    !addhist_q[t % ELanes][MulSlack-1];
-          add_wait[t] = rdy_q[t*K + 32'(qa[t])] <= 4'd1 && rdy_q[t*K + 32'(qb[t])] <= 4'd1 &&
+          add_wait[t] = rdy_q[b*K + 32'(qa[t])] <= 4'd1 && rdy_q[b*K + 32'(qb[t])] <= 4'd1 &&
                         addhist_q[t % ELanes][MulSlack-1];
         end
-        EV0: begin
+        default: ;
+      endcase
+      // The scalar machine's operation goes before the stream's.
+      unique case (sc_q[t])
+        EV0: if (x0_have_q[t]) begin
+          rd[t]  = 1'b0;
+          bank_q_sel[t] = 1'b0;
           op[t]  = fga_pkg::LaneAdd;
+          rid[t] = IdV0;
           can[t] = !addhist_q[t % ELanes][MulSlack-1];
           add_wait[t] = addhist_q[t % ELanes][MulSlack-1];
         end
         EMulP: begin
           // Its result would leave with that of an add issued ResGap cycles before.
+          rd[t]  = 1'b0;
+          bank_q_sel[t] = 1'b0;
           op[t]  = fga_pkg::LaneMul;
           rid[t] = IdP;
           can[t] = !reshist_q[t % ELanes][ResGap-1];
+          add_wait[t] = 1'b0;
         end
         EQ: begin
+          rd[t]  = 1'b0;
+          bank_q_sel[t] = 1'b0;
           op[t]  = fga_pkg::LaneAdd;
           opa[t] = sum_q[t];
           opb[t] = p_q[t];
@@ -235,19 +342,21 @@ module fga_qr_evaluate #(
   // Per lane, one operation, and one square root, one divide and one publication per
   // cycle. On a lane, the thread prio_i (if it is the lane's) goes first: of two blocks of
   // a chain the younger waits for the older one's rows. Then a tree or scalar op of
-  // another thread of the lane (one step of its chain), then another thread's pivot read
+  // another thread of the lane (one step of its chain), then another thread's read
   // (the reads stream in as rows land), the lowest-numbered thread first. An adder op
   // whose slot a pivot read's multiply takes (decided MulSlack cycles before), and a v_0
-  // waiting for the lane's v-buffer write port, hold the lane's other threads' pivot reads
+  // waiting for the lane's v-buffer write port, hold the lane's other threads' reads
   // until they have gone, and the first thread's too if they are its own.
   logic [ELanes-1:0] go, v0_go;
   logic [TBits-1:0]  who [ELanes];
   logic [TBits-1:0]  v0_who [ELanes];
   logic              sqrt_go, div_go, pub_go;
   logic [TBits-1:0]  sqrt_who, div_who, pub_who;
-  logic [ELanes-1:0] dot_now;  // the lane's issue register holds a pivot read (v buffer write)
+  logic [ELanes-1:0] copy_now;  // the lane's issue register holds a read copied into v
+  logic [Threads-1:0] v0_ready;  // v_0 known and its reflection announced
 
   always_comb begin
+    v0_ready = v0_pend_q & ann_done_q;
     sqrt_go = 1'b0;  sqrt_who = '0;
     div_go = 1'b0;   div_who = '0;
     pub_go = 1'b0;   pub_who = '0;
@@ -256,27 +365,27 @@ module fga_qr_evaluate #(
       go[l] = 1'b0;     who[l] = '0;
       v0_go[l] = 1'b0;  v0_who[l] = '0;
       prio_here  = 32'(prio_i) % ELanes == l;
-      hold_all   = prio_here && (v0_pend_q[prio_i] || add_wait[prio_i]);
+      hold_all   = prio_here && (v0_ready[prio_i] || add_wait[prio_i]);
       hold_other = 1'b0;
       for (int t = 0; t < Threads; t++)
-        if (t % ELanes == l && (v0_pend_q[t] || add_wait[t])) hold_other = 1'b1;
+        if (t % ELanes == l && (v0_ready[t] || add_wait[t])) hold_other = 1'b1;
       for (int t = Threads - 1; t >= 0; t--) begin
-        if (t % ELanes == l && can[t] && op[t] == fga_pkg::LaneDot && !hold_other) begin
+        if (t % ELanes == l && can[t] && rd[t] && !hold_other) begin
           go[l] = 1'b1; who[l] = TBits'(t);
         end
       end
       for (int t = Threads - 1; t >= 0; t--) begin
-        if (t % ELanes == l && can[t] && op[t] != fga_pkg::LaneDot) begin
+        if (t % ELanes == l && can[t] && !rd[t]) begin
           go[l] = 1'b1; who[l] = TBits'(t);
         end
       end
-      if (prio_here && can[prio_i] && (op[prio_i] != fga_pkg::LaneDot || !hold_all)) begin
+      if (prio_here && can[prio_i] && (!rd[prio_i] || !hold_all)) begin
         go[l] = 1'b1; who[l] = prio_i;
       end
       for (int t = Threads - 1; t >= 0; t--)
-        if (t % ELanes == l && v0_pend_q[t]) begin v0_go[l] = 1'b1; v0_who[l] = TBits'(t); end
-      // v_0 goes into the v buffer only in a cycle without a pivot read's copy on its port.
-      if (dot_now[l]) v0_go[l] = 1'b0;
+        if (t % ELanes == l && v0_ready[t]) begin v0_go[l] = 1'b1; v0_who[l] = TBits'(t); end
+      // v_0 goes into the v buffer only in a cycle without a copy on its port.
+      if (copy_now[l]) v0_go[l] = 1'b0;
     end
     for (int t = Threads - 1; t >= 0; t--) begin
       if (want_sqrt[t]) begin sqrt_go = 1'b1; sqrt_who = TBits'(t); end
@@ -288,6 +397,9 @@ module fga_qr_evaluate #(
   // Issue registers, per lane: the decision of the previous cycle, as the lane sees it.
   logic [ELanes-1:0] iss_valid_q;
   fga_pkg::lane_op_e iss_op_q [ELanes];
+  logic [ELanes-1:0] iss_rd_q;
+  logic [1:0]        iss_kind_q [ELanes];
+  logic [ELanes-1:0] iss_bq_q;
   logic [TBits-1:0]  iss_t_q [ELanes];
   logic [5:0]        iss_row_q [ELanes];
   logic [KBits-1:0]  iss_q_q [ELanes];
@@ -297,11 +409,19 @@ module fga_qr_evaluate #(
   logic [31:0]       iss_b_q [ELanes];
   logic [1:0]        iss_id_q [ELanes];
 
-  logic [31:0] x [ELanes];  // the value read on each lane's port, structural zeros as +0
+  // The value read on each lane's port: rows outside the column's pattern as +0 (q reads
+  // only the rows of column k + 1's pattern).
+  logic [31:0] x [ELanes];
+  logic [ELanes-1:0] y_now;  // the lane's issue register holds the y read
   always_comb begin
     for (int l = 0; l < ELanes; l++) begin
-      x[l]       = pat_q[iss_t_q[l]][iss_row_q[l]] ? aux_data_i[l*32 +: 32] : fga_pkg::FP_POS_ZERO;
-      dot_now[l] = iss_valid_q[l] && iss_op_q[l] == fga_pkg::LaneDot && !residual_q[iss_t_q[l]];
+      logic rdv;
+      rdv        = iss_valid_q[l] && iss_rd_q[l];
+      x[l]       = (iss_kind_q[l] == RdQ || pat_q[iss_t_q[l]][iss_row_q[l]]) ?
+                   aux_data_i[l*32 +: 32] : fga_pkg::FP_POS_ZERO;
+      copy_now[l] = rdv && (iss_kind_q[l] == RdCopy ||
+                            (iss_kind_q[l] == RdSum && !residual_q[iss_t_q[l]]));
+      y_now[l]   = rdv && iss_kind_q[l] == RdY;
     end
   end
 
@@ -314,9 +434,24 @@ module fga_qr_evaluate #(
                          lane_res_id[(t % ELanes)*(TBits+2) +: TBits+2] == {TBits'(t), 2'(id)};
   end
 
+  // The down-date pipe's result for thread t in this cycle (on the thread's lane).
+  logic [Threads-1:0] g_hit;
+  always_comb begin
+    for (int t = 0; t < Threads; t++)
+      g_hit[t] = g_valid[t % ELanes] && g_t[t % ELanes] == TBits'(t);
+  end
+
   always_comb begin
     v0_pend_d = v0_pend_q;
     v0_in_d   = v0_in_q;
+    x0_have_d = x0_have_q;
+    ann_done_d = ann_done_q;
+    dd_d      = dd_q;
+    copy_d    = copy_q;
+    keep_d    = keep_q;
+    rej_d     = rej_q;
+    qread_d   = qread_q;
+    qv_d      = qv_q;
     for (int l = 0; l < ELanes; l++) begin
       addhist_d[l] = {addhist_q[l][MulSlack-2:0], go[l] && op[who[l]] == fga_pkg::LaneDot};
       reshist_d[l] = ResGap'({reshist_q[l], go[l] && op[who[l]] == fga_pkg::LaneAdd});
@@ -325,56 +460,121 @@ module fga_qr_evaluate #(
         v0_in_d[v0_who[l]]   = 1'b1;
       end
     end
-    for (int i = 0; i < Threads * K; i++) rdy_d[i] = (rdy_q[i] != 4'd0) ? rdy_q[i] - 4'd1 : 4'd0;
+    for (int i = 0; i < 2 * Threads * K; i++)
+      rdy_d[i] = (rdy_q[i] != 4'd0) ? rdy_q[i] - 4'd1 : 4'd0;
     for (int t = 0; t < Threads; t++) begin
+      int unsigned bq;
+      bq        = (Threads + t) * K;
       ph_d[t]   = ph_q[t];
+      sc_d[t]   = sc_q[t];
       rem_d[t]  = rem_q[t];
       step_d[t] = step_q[t];
       if (go[t % ELanes] && who[t % ELanes] == TBits'(t)) begin
-        unique case (ph_q[t])
-          EInit: begin
-            ph_d[t] = (rem_q[t] == 64'd0) ? ETree : EDot;  // a residual without rows
-            step_d[t] = 3'd0;
-            for (int q = 0; q < K; q++) rdy_d[t*K + q] = 4'd1;
-          end
-          EDot: begin
-            rdy_d[t*K + 32'(part[t])] = ReadyDot;
-            rem_d[t] = rem_q[t] & ~(64'd1 << row[t]);
-            if (rem_d[t] == 64'd0) begin
-              ph_d[t]   = ETree;
+        if (op[t] == fga_pkg::LaneAdd || op[t] == fga_pkg::LaneMul) begin
+          // The scalar machine's operation.
+          unique case (sc_q[t])
+            EV0:   sc_d[t] = EMulP;
+            EMulP: sc_d[t] = EWaitP;
+            EQ:    sc_d[t] = EWaitQ;
+            default: ;
+          endcase
+        end else begin
+          unique case (ph_q[t])
+            EInit: begin
+              ph_d[t] = (rem_q[t] == 64'd0) ? ETree : EDot;  // a residual without rows
               step_d[t] = 3'd0;
+              for (int q = 0; q < K; q++) rdy_d[t*K + q] = 4'd1;
             end
-          end
-          ETree: begin
-            rdy_d[t*K + 32'(qa[t])] = ReadyTree;
-            step_d[t] = step_q[t] + 3'd1;
-            if (step_q[t] == 3'(K - 2)) ph_d[t] = EWaitS;
-          end
-          EV0:   ph_d[t] = EMulP;
-          EMulP: ph_d[t] = EWaitP;
-          EQ:    ph_d[t] = EWaitQ;
-          default: ;
-        endcase
+            EQInit: begin
+              ph_d[t] = (rem_q[t] == 64'd0) ? EQTree : EQDot;
+              if (rem_q[t] == 64'd0) qread_d[t] = 1'b1;  // no row of column k + 1 to read
+              step_d[t] = 3'd0;
+              for (int q = 0; q < K; q++) rdy_d[bq + q] = 4'd1;
+            end
+            EDot, EQDot: begin
+              if (rkind[t] == RdSum) rdy_d[t*K + 32'(part[t])] = ReadyDot;
+              if (rkind[t] == RdQ) rdy_d[bq + 32'(part[t])] = ReadyDot;
+              rem_d[t] = rem_q[t] & ~(64'd1 << row[t]);
+              if (rem_d[t] == 64'd0) begin
+                step_d[t] = 3'd0;
+                ph_d[t]   = (ph_q[t] == EQDot) ? EQTree : copy_q[t] ? EWaitG : ETree;
+                if (ph_q[t] == EQDot) qread_d[t] = 1'b1;
+              end
+            end
+            ETree, EQTree: begin
+              if (ph_q[t] == ETree) rdy_d[t*K + 32'(qa[t])] = ReadyTree;
+              else rdy_d[bq + 32'(qa[t])] = ReadyTree;
+              step_d[t] = step_q[t] + 3'd1;
+              if (step_q[t] == 3'(K - 2)) ph_d[t] = (ph_q[t] == ETree) ? EWaitS : EQWaitS;
+            end
+            default: ;
+          endcase
+        end
       end
       // s is in partial 0 one cycle after a decision could read it (the read is direct).
       if (ph_q[t] == EWaitS && rdy_q[t*K] == 4'd0) ph_d[t] = ECheck;
       if (ph_q[t] == ECheck) begin
-        if (residual_q[t] || acc0[t*32 +: 31] == 31'd0) ph_d[t] = EPub;
-        else ph_d[t] = ESqrt;
+        // The direct sum: a null reflection, a residual, or the scalar path.
+        sc_d[t] = (residual_q[t] || acc0[t*32 +: 31] == 31'd0) ? EPub : ESqrt;
+        if (!residual_q[t] && acc0[t*32 +: 31] != 31'd0) ann_done_d[t] = 1'b1;
+        ph_d[t] = qneed_q[t] ? EQWait : EIdle;
       end
-      if (sqrt_go && sqrt_who == TBits'(t)) ph_d[t] = ESqrtWait;
-      if (sqrt_out && sqrt_tag == TBits'(t)) ph_d[t] = EV0;
-      if (res_hit[t][IdP]) ph_d[t] = EQ;
-      if (res_hit[t][IdQ]) ph_d[t] = EDiv;
-      if (div_go && div_who == TBits'(t)) ph_d[t] = EDivWait;
-      if (div_out && div_tag == TBits'(t)) ph_d[t] = EPub;
-      if (pub_go && pub_who == TBits'(t)) ph_d[t] = EIdle;
+      // Down-dating: the guard's decision; the copy done, announce (kept) or sum S.
+      if (g_hit[t]) begin
+        if (g_keep[t % ELanes]) begin
+          keep_d[t] = 1'b1;
+          sc_d[t]   = ESqrt;
+        end else begin
+          rej_d[t] = 1'b1;
+        end
+      end
+      if (ph_q[t] == EWaitG && keep_q[t]) ph_d[t] = EAnn;
+      if (ph_q[t] == EWaitG && rej_q[t]) begin
+        ph_d[t]   = EDot;
+        rem_d[t]  = s_rows_q[t];
+        copy_d[t] = 1'b0;
+      end
+      if (ph_q[t] == EAnn) begin
+        ann_done_d[t] = 1'b1;
+        ph_d[t] = qneed_q[t] ? EQWait : EIdle;
+      end
+      if (ph_q[t] == EQWait && q_ready_i[t]) begin
+        ph_d[t]  = EQInit;
+        rem_d[t] = q_rows_i[t*64 +: 64];
+      end
+      // q is in the q bank's partial 0 one cycle later (as s above).
+      if (ph_q[t] == EQWaitS && rdy_q[bq] == 4'd0) ph_d[t] = EQLatch;
+      if (ph_q[t] == EQLatch) begin
+        ph_d[t] = EIdle;
+        qv_d[t] = 1'b1;
+      end
+      if (sqrt_go && sqrt_who == TBits'(t)) sc_d[t] = ESqrtWait;
+      if (sqrt_out && sqrt_tag == TBits'(t)) sc_d[t] = EV0;
+      if (res_hit[t][IdP]) sc_d[t] = EQ;
+      if (res_hit[t][IdQ]) sc_d[t] = EDiv;
+      if (div_go && div_who == TBits'(t)) sc_d[t] = EDivWait;
+      if (div_out && div_tag == TBits'(t)) sc_d[t] = EPub;
+      if (pub_go && pub_who == TBits'(t)) sc_d[t] = EIdle;
       if (res_hit[t][IdV0]) v0_pend_d[t] = 1'b1;
+      if (iss_valid_q[t % ELanes] && iss_rd_q[t % ELanes] && iss_t_q[t % ELanes] == TBits'(t) &&
+          iss_kind_q[t % ELanes] != RdQ && iss_row_q[t % ELanes] == k_q[t])
+        x0_have_d[t] = 1'b1;
       if (start_i && ctx_i == TBits'(t)) begin
+        logic dd;
+        dd           = Downdate && !residual_i && qv_q[t] && q_nk_q[t] == k_i && k_i != 6'd0;
         ph_d[t]      = EInit;
-        rem_d[t]     = rows_i;
+        sc_d[t]      = EIdle;
+        rem_d[t]     = dd ? (rows_i | (64'd1 << (k_i - 6'd1))) : rows_i;
         v0_pend_d[t] = 1'b0;
         v0_in_d[t]   = 1'b0;
+        x0_have_d[t] = 1'b0;
+        ann_done_d[t] = 1'b0;
+        dd_d[t]      = dd;
+        copy_d[t]    = dd;
+        keep_d[t]    = 1'b0;
+        rej_d[t]     = 1'b0;
+        qv_d[t]      = 1'b0;
+        qread_d[t]   = !(Downdate && !residual_i && k_i + 6'd1 < nelim_i);
       end
     end
   end
@@ -383,10 +583,11 @@ module fga_qr_evaluate #(
     if (!rst_ni) begin
       for (int t = 0; t < Threads; t++) begin
         ph_q[t]   <= EIdle;
+        sc_q[t]   <= EIdle;
         rem_q[t]  <= '0;
         step_q[t] <= '0;
       end
-      for (int i = 0; i < Threads * K; i++) rdy_q[i] <= '0;
+      for (int i = 0; i < 2 * Threads * K; i++) rdy_q[i] <= '0;
       for (int l = 0; l < ELanes; l++) begin
         addhist_q[l] <= '0;
         reshist_q[l] <= '0;
@@ -394,14 +595,23 @@ module fga_qr_evaluate #(
       end
       v0_pend_q   <= '0;
       v0_in_q     <= '0;
+      x0_have_q   <= '0;
+      ann_done_q  <= '0;
+      dd_q        <= '0;
+      copy_q      <= '0;
+      keep_q      <= '0;
+      rej_q       <= '0;
+      qread_q     <= '0;
+      qv_q        <= '0;
       iss_valid_q <= '0;
     end else begin
       for (int t = 0; t < Threads; t++) begin
         ph_q[t]   <= ph_d[t];
+        sc_q[t]   <= sc_d[t];
         rem_q[t]  <= rem_d[t];
         step_q[t] <= step_d[t];
       end
-      for (int i = 0; i < Threads * K; i++) rdy_q[i] <= rdy_d[i];
+      for (int i = 0; i < 2 * Threads * K; i++) rdy_q[i] <= rdy_d[i];
       for (int l = 0; l < ELanes; l++) begin
         addhist_q[l] <= addhist_d[l];
         reshist_q[l] <= reshist_d[l];
@@ -409,38 +619,66 @@ module fga_qr_evaluate #(
       end
       v0_pend_q   <= v0_pend_d;
       v0_in_q     <= v0_in_d;
+      x0_have_q   <= x0_have_d;
+      ann_done_q  <= ann_done_d;
+      dd_q        <= dd_d;
+      copy_q      <= copy_d;
+      keep_q      <= keep_d;
+      rej_q       <= rej_d;
+      qread_q     <= qread_d;
+      qv_q        <= qv_d;
       iss_valid_q <= go;
     end
   end
 
+  // Thread flags gathered at events below: the lane's (bank t / ELanes, q bank).
+  logic [Threads*5-1:0] thr_flags, thr_qflags;
+
   // Datapath and thread registers: not reset.
   always_ff @(posedge clk_i) begin
     for (int l = 0; l < ELanes; l++) begin
-      iss_t_q[l]   <= who[l];
-      iss_row_q[l] <= row[who[l]];
-      iss_q_q[l]   <= (op[who[l]] == fga_pkg::LaneTree) ? qa[who[l]] : part[who[l]];
-      iss_qa_q[l]  <= qa[who[l]];
-      iss_qb_q[l]  <= qb[who[l]];
-      iss_a_q[l]   <= opa[who[l]];
-      iss_b_q[l]   <= opb[who[l]];
-      iss_id_q[l]  <= rid[who[l]];
+      iss_t_q[l]    <= who[l];
+      iss_rd_q[l]   <= rd[who[l]];
+      iss_kind_q[l] <= rkind[who[l]];
+      iss_bq_q[l]   <= bank_q_sel[who[l]];
+      iss_row_q[l]  <= row[who[l]];
+      iss_q_q[l]    <= (op[who[l]] == fga_pkg::LaneTree) ? qa[who[l]] : part[who[l]];
+      iss_qa_q[l]   <= qa[who[l]];
+      iss_qb_q[l]   <= qb[who[l]];
+      iss_a_q[l]    <= opa[who[l]];
+      iss_b_q[l]    <= opb[who[l]];
+      iss_id_q[l]   <= rid[who[l]];
     end
     for (int t = 0; t < Threads; t++) begin
       if (start_i && ctx_i == TBits'(t)) begin
+        logic dd;
+        dd = Downdate && !residual_i && qv_q[t] && q_nk_q[t] == k_i && k_i != 6'd0;
         residual_q[t]   <= residual_i;
         k_q[t]          <= k_i;
         col_q[t]        <= col_i;
         s_rows_q[t]     <= rows_i;
         pat_q[t]        <= pat_i;
         x0_q[t]         <= fga_pkg::FP_POS_ZERO;
-        unit_flags_q[t] <= '0;
+        q_cur_q[t]      <= q_next_q[t];
+        qneed_q[t]      <= Downdate && !residual_i && k_i + 6'd1 < nelim_i;
+        // The flags of the q this pivot down-dates with are the block's from now on.
+        unit_flags_q[t] <= dd ? q_flags_q[t] : '0;
       end
-      if (iss_valid_q[t % ELanes] && iss_op_q[t % ELanes] == fga_pkg::LaneDot &&
+      if (iss_valid_q[t % ELanes] && iss_rd_q[t % ELanes] && iss_kind_q[t % ELanes] != RdQ &&
           iss_t_q[t % ELanes] == TBits'(t) && iss_row_q[t % ELanes] == k_q[t])
         x0_q[t] <= x[t % ELanes];
       if (ph_q[t] == ECheck) sum_q[t] <= acc0[t*32 +: 32];
+      if (g_hit[t]) begin
+        unit_flags_q[t] <= unit_flags_q[t] | g_flags[t % ELanes];
+        if (g_keep[t % ELanes]) sum_q[t] <= g_d[t % ELanes];
+      end
+      if (ph_q[t] == EQLatch) begin
+        q_next_q[t]  <= acc0_q[t*32 +: 32];
+        q_nk_q[t]    <= k_q[t] + 6'd1;
+        q_flags_q[t] <= thr_qflags[t*5 +: 5];
+      end
       if (sqrt_out && sqrt_tag == TBits'(t)) begin
-        alpha_q[t]      <= alpha_of(sqrt_result, x0_q[t][31]);
+        root_q[t]       <= sqrt_result;
         unit_flags_q[t] <= unit_flags_q[t] | sqrt_status;
       end
       if (res_hit[t][IdV0]) v0_q[t] <= lane_res[(t % ELanes)*32 +: 32];
@@ -457,9 +695,8 @@ module fga_qr_evaluate #(
   // Datapath
   // ---------------------------------------------------------------------------
   // x goes to the lane's v-buffer port as it is read; v_0 replaces row k as soon as it is
-  // known, in a cycle without a copy on that port.
-  logic [ELanes*5*TpL-1:0] lane_flags;
-  localparam int unsigned LBBits = (TpL > 1) ? $clog2(TpL) : 1;
+  // known (and announced), in a cycle without a copy on that port.
+  logic [ELanes*5*Banks-1:0] lane_flags;
   for (genvar l = 0; l < ELanes; l++) begin : g_lane
     logic              unused_wr_valid;
     logic [LBBits-1:0] unused_wr_bank;
@@ -468,26 +705,28 @@ module fga_qr_evaluate #(
     logic              lane_idle;
     logic [LBBits-1:0] bank;  // the thread's bank in this lane
 
-    assign aux_req_o[l] = iss_valid_q[l] && iss_op_q[l] == fga_pkg::LaneDot;
+    assign aux_req_o[l] = iss_valid_q[l] && iss_rd_q[l];
+    assign aux_q_o[l]   = iss_kind_q[l] == RdQ;
     assign aux_addr_o[l*(TBits+6) +: TBits+6] = {iss_t_q[l], iss_row_q[l]};
-    assign aux_col_o[l*ColBits +: ColBits]    = col_q[iss_t_q[l]];
-    assign v_we_o[l] = dot_now[l] || v0_go[l];
+    assign aux_col_o[l*ColBits +: ColBits]    =
+        col_q[iss_t_q[l]] + ColBits'(iss_kind_q[l] == RdQ);
+    assign v_we_o[l] = copy_now[l] || v0_go[l];
     assign v_addr_o[l*(TBits+7) +: TBits+7] =
-        dot_now[l] ? {iss_t_q[l], k_q[iss_t_q[l]][0], iss_row_q[l]}
-                   : {v0_who[l], k_q[v0_who[l]][0], k_q[v0_who[l]]};
-    assign v_data_o[l*32 +: 32] = dot_now[l] ? x[l] : v0_q[v0_who[l]];
-    assign bank = LBBits'(32'(iss_t_q[l]) / ELanes);
+        copy_now[l] ? {iss_t_q[l], k_q[iss_t_q[l]][0], iss_row_q[l]}
+                    : {v0_who[l], k_q[v0_who[l]][0], k_q[v0_who[l]]};
+    assign v_data_o[l*32 +: 32] = copy_now[l] ? x[l] : v0_q[v0_who[l]];
+    assign bank = LBBits'(32'(iss_t_q[l]) / ELanes + (iss_bq_q[l] ? TpL : 0));
 
     fga_qr_lane #(
       .ResIdWidth(TBits + 2),
-      .Banks     (TpL)
+      .Banks     (Banks)
     ) u_lane (
       .clk_i      (clk_i),
       .rst_ni     (rst_ni),
       .op_valid_i (iss_valid_q[l]),
       .op_i       (iss_op_q[l]),
-      .a_i        ((iss_op_q[l] == fga_pkg::LaneDot) ? x[l] : iss_a_q[l]),
-      .b_i        ((iss_op_q[l] == fga_pkg::LaneDot) ? x[l] : iss_b_q[l]),
+      .a_i        (iss_rd_q[l] ? x[l] : iss_a_q[l]),
+      .b_i        (iss_rd_q[l] ? x[l] : iss_b_q[l]),
       .present_i  (1'b1),
       .sub_i      (1'b1),
       .to_t_i     (1'b0),
@@ -504,22 +743,75 @@ module fga_qr_evaluate #(
       .wr_bank_o  (unused_wr_bank),
       .wr_row_o   (unused_wr_row),
       .wr_data_o  (unused_wr_data),
-      .acc0_o     (lane_acc0[l*TpL*32 +: TpL*32]),
-      .flags_o    (lane_flags[l*5*TpL +: 5*TpL]),
+      .acc0_o     (lane_acc0[l*Banks*32 +: Banks*32]),
+      .flags_o    (lane_flags[l*5*Banks +: 5*Banks]),
       .idle_o     (lane_idle)
     );
 `ifndef YOSYS
     logic unused_idle;
     assign unused_idle = lane_idle;
 `endif
+
+    // The down-date pipe: d = q_k - y * y, then the guard.
+    if (Downdate) begin : g_dd
+      logic                mul_out, add_out;
+      logic [31:0]         yy, d;
+      logic [TBits-1:0]    mul_t;
+      logic [TBits+4:0]    add_tag;
+      fga_pkg::fp_status_t mul_st, add_st;
+      fga_fp_mul #(.Depth(fga_pkg::QR_MUL_LAT), .TagWidth(TBits)) u_yy (
+        .clk_i      (clk_i),
+        .rst_ni     (rst_ni),
+        .en_i       (1'b1),
+        .in_valid_i (y_now[l]),
+        .a_i        (x[l]),
+        .b_i        (x[l]),
+        .tag_i      (iss_t_q[l]),
+        .out_valid_o(mul_out),
+        .result_o   (yy),
+        .status_o   (mul_st),
+        .tag_o      (mul_t)
+      );
+      fga_fp_add #(.Depth(fga_pkg::QR_ADD_LAT), .TagWidth(TBits + 5)) u_d (
+        .clk_i      (clk_i),
+        .rst_ni     (rst_ni),
+        .en_i       (1'b1),
+        .in_valid_i (mul_out),
+        .a_i        (q_cur_q[mul_t]),
+        .b_i        (yy),
+        .sub_i      (1'b1),
+        .tag_i      ({mul_t, mul_st}),
+        .out_valid_o(add_out),
+        .result_o   (d),
+        .status_o   (add_st),
+        .tag_o      (add_tag)
+      );
+      assign g_valid[l] = add_out;
+      assign g_t[l]     = add_tag[TBits+4:5];
+      assign g_d[l]     = d;
+      assign g_flags[l] = add_tag[4:0] | add_st;
+      assign g_keep[l]  = guard_keeps(q_cur_q[add_tag[TBits+4:5]], d, guard_mut);
+    end else begin : g_no_dd
+      assign g_valid[l] = 1'b0;
+      assign g_t[l]     = '0;
+      assign g_d[l]     = '0;
+      assign g_flags[l] = '0;
+      assign g_keep[l]  = 1'b0;
+`ifndef YOSYS
+      logic unused_y;
+      assign unused_y = y_now[l];
+`endif
+    end
   end
 
-  // Thread t's partial 0 and lane flags: lane t mod ELanes, bank t / ELanes.
-  logic [Threads*5-1:0] thr_flags;
+  // Thread t's partial 0 and lane flags: lane t mod ELanes, bank t / ELanes; q bank TpL +
+  // t / ELanes.
   always_comb begin
     for (int t = 0; t < Threads; t++) begin
-      acc0[t*32 +: 32]   = lane_acc0[((t % ELanes)*TpL + t / ELanes)*32 +: 32];
-      thr_flags[t*5 +: 5] = lane_flags[((t % ELanes)*TpL + t / ELanes)*5 +: 5];
+      acc0[t*32 +: 32]     = lane_acc0[((t % ELanes)*Banks + t / ELanes)*32 +: 32];
+      acc0_q[t*32 +: 32]   = lane_acc0[((t % ELanes)*Banks + TpL + t / ELanes)*32 +: 32];
+      thr_flags[t*5 +: 5]  = lane_flags[((t % ELanes)*Banks + t / ELanes)*5 +: 5];
+      thr_qflags[t*5 +: 5] = lane_flags[((t % ELanes)*Banks + TpL + t / ELanes)*5 +: 5];
     end
   end
   always_comb begin
@@ -559,12 +851,21 @@ module fga_qr_evaluate #(
   // ---------------------------------------------------------------------------
   always_comb begin
     idle_o = '0;
-    for (int t = 0; t < Threads; t++) idle_o[t] = (ph_q[t] == EIdle);
+    for (int t = 0; t < Threads; t++) idle_o[t] = (ph_q[t] == EIdle) && (sc_q[t] == EIdle);
+  end
+
+  always_comb begin
+    q_hold_o = '0;
+    for (int t = 0; t < Threads; t++) begin
+      q_k_o[t*6 +: 6] = k_q[t];
+      q_hold_o[t*2 + 32'(k_q[t][0])] = qneed_q[t] && !qread_q[t];
+    end
   end
 
   always_comb begin
     for (int t = 0; t < Threads; t++) begin
-      ann_o[t]               = ph_q[t] == ECheck && !residual_q[t] && acc0[t*32 +: 31] != 31'd0;
+      ann_o[t] = (ph_q[t] == ECheck && !residual_q[t] && acc0[t*32 +: 31] != 31'd0) ||
+                 ph_q[t] == EAnn;
       ann_s_o[t*64 +: 64] = s_rows_q[t];
     end
   end
@@ -581,7 +882,7 @@ module fga_qr_evaluate #(
   assign out_null_o  = !residual_q[pub_who] && sum_q[pub_who][30:0] == 31'd0;
   assign out_alpha_o = residual_q[pub_who] ?
                        ((s_rows_q[pub_who] == 64'd0) ? fga_pkg::FP_POS_ZERO : sum_q[pub_who]) :
-                       out_null_o ? x0_q[pub_who] : alpha_q[pub_who];
+                       out_null_o ? x0_q[pub_who] : alpha[pub_who];
   assign out_flags_o = unit_flags_q[pub_who] | thr_flags[pub_who*5 +: 5];
 
 `ifdef FGA_MUTANTS
@@ -593,24 +894,45 @@ module fga_qr_evaluate #(
 
 `ifndef YOSYS
   logic start_ok;  // (array elements inside SVA stop Verilator 5.006)
-  assign start_ok = (ph_q[ctx_i] == EIdle) && (residual_i || rows_i[k_i]);
+  assign start_ok = (ph_q[ctx_i] == EIdle) && (sc_q[ctx_i] == EIdle) &&
+                    (residual_i || rows_i[k_i]);
   assert property (@(posedge clk_i) disable iff (!rst_ni) start_i |-> start_ok);
+  // The guard decides before the direct sum's check would: ECheck of a down-dating pivot
+  // comes only after a rejected d; a kept d starts the square root once.
+  logic [Threads-1:0] check_dd, g_late;
+  always_comb begin
+    for (int t = 0; t < Threads; t++) begin
+      check_dd[t] = ph_q[t] == ECheck && dd_q[t] && !rej_q[t];
+      g_late[t]   = g_hit[t] && (keep_q[t] || rej_q[t] || !dd_q[t]);
+    end
+  end
+  assert property (@(posedge clk_i) disable iff (!rst_ni) check_dd == '0);
+  assert property (@(posedge clk_i) disable iff (!rst_ni) g_late == '0);
 `endif
 
 `ifndef YOSYS
   // Phase log (simulation only, +fga_phase_log; scripts/column_timeline.py reads it): one
-  // line per thread phase change, "PH time E thread k residual phase".
+  // line per thread phase change of either machine, "PH time E thread k residual phase".
   bit          plog_on;
   phase_e      plog_ph_q [Threads];
+  phase_e      plog_sc_q [Threads];
   initial plog_on = $test$plusargs("fga_phase_log");
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
-      for (int t = 0; t < Threads; t++) plog_ph_q[t] <= EIdle;
+      for (int t = 0; t < Threads; t++) begin
+        plog_ph_q[t] <= EIdle;
+        plog_sc_q[t] <= EIdle;
+      end
     end else begin
       for (int t = 0; t < Threads; t++) begin
         plog_ph_q[t] <= ph_q[t];
-        if (plog_on && ph_q[t] != plog_ph_q[t])
+        plog_sc_q[t] <= sc_q[t];
+        if (plog_on && ph_q[t] != plog_ph_q[t] && ph_q[t] != EIdle)
           $display("PH %0d E %0d %0d %0d %s", $time, t, k_q[t], residual_q[t], ph_q[t].name());
+        if (plog_on && sc_q[t] != plog_sc_q[t] && sc_q[t] != EIdle)
+          $display("PH %0d E %0d %0d %0d %s", $time, t, k_q[t], residual_q[t], sc_q[t].name());
+        if (plog_on && idle_o[t] && !(plog_ph_q[t] == EIdle && plog_sc_q[t] == EIdle))
+          $display("PH %0d E %0d %0d %0d %s", $time, t, k_q[t], residual_q[t], "EIdle");
       end
     end
   end

@@ -50,6 +50,8 @@ module fga_qr_update #(
   input  logic [Slots-1:0]         slot_v0_i,
   input  logic [Slots-1:0]         slot_pub_i,
   input  logic [Slots*32-1:0]      slot_beta_i,
+  // Norm down-dating: the job holding the next pivot column (k + 1) holds its scale
+  input  logic [Slots-1:0]         slot_hold_i,
   // v buffer
   output logic [CtxBits+6:0]       v_addr_o,        // {context, slot, row}
   input  logic [31:0]              v_data_i,
@@ -176,7 +178,10 @@ module fga_qr_update #(
         end
         TScale: begin
           op[t]  = fga_pkg::LaneMul;
-          can[t] = rdy_q[{t[0], KBits'(0)}] == 4'd0 && slot_pub_i[{ctx_q[t], slot_q[t]}];
+          // (Down-dating: the job holding column k + 1 writes it only after the Evaluate
+          // unit has read it for q_{k+1}.)
+          can[t] = rdy_q[{t[0], KBits'(0)}] == 4'd0 && slot_pub_i[{ctx_q[t], slot_q[t]}] &&
+                   !(pivot_q[t] && slot_hold_i[{ctx_q[t], slot_q[t]}]);
         end
         TUpd: begin
           op[t]  = fga_pkg::LaneUpd;

@@ -21,6 +21,7 @@ Fp32Order qrEngineOrder() {
   Fp32Order order;
   order.reduction_width = kQrK;
   order.skip_structural_zeros = true;
+  order.downdate_norms = kAcceleratorDowndate;  // fga_pkg::QR_DOWNDATE
   return order;
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "fga/fp32_solver.hpp"
+#include "fga/stream.hpp"
 
 namespace fga::tb {
 

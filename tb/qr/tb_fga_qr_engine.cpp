@@ -564,11 +564,17 @@ TEST(FGA_QR_SUITE, MutantsAreCaught) {
   QrVerifyFragment f = fragment();
   std::mt19937_64 rng(tbOptions().seed + 11);
   std::vector<QrBlock> blocks = denseMix(rng, 1);
+  // Ill-conditioned blocks: the down-dating guard rejects about half of their columns
+  // (mutant 24 keeps them).
+  blocks.push_back(illConditionedBlock(rng, 39, 31, 30, 1e7));
+  blocks.push_back(illConditionedBlock(rng, 16, 16, 15, 1e7));
   // The LIO blocks as a chain with forwarding (mutant 33 breaks forwarding only).
   const std::vector<QrBlock> lio = forwardedChain(randomWindowBlocks(4, 0.0, tbOptions().seed + 11));
   blocks.insert(blocks.end(), lio.begin(), lio.end());
   const std::vector<QrItem> items = qrItemsFromBlocks(blocks);
-  for (unsigned mutant : {0u, 20u, 21u, 22u, 23u, 33u}) {
+  std::vector<unsigned> mutants = {0u, 20u, 21u, 22u, 23u, 33u};
+  if (kAcceleratorDowndate) mutants.push_back(24u);
+  for (unsigned mutant : mutants) {
     QrRunConfig cfg = baseConfig(11);
     cfg.mutant = mutant;
     cfg.max_in_flight = 0;

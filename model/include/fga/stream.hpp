@@ -163,7 +163,11 @@ struct ResultStream {
   float residual_norm = 0.0f;
   std::uint32_t status = 0;
 };
-// The FP32 order of the accelerator's chain solve: K = 4, structural zeros skipped.
+// Whether the accelerator down-dates its sums of squares (fga_pkg::QR_DOWNDATE; every
+// bench compares against this order, so a mismatch of the two fails them all).
+constexpr bool kAcceleratorDowndate = true;
+// The FP32 order of the accelerator's chain solve: K = 4, structural zeros skipped,
+// norm down-dating as kAcceleratorDowndate.
 Fp32Order acceleratorOrder();
 // The accelerator's answer to the problem at in[*pos] as the FP32 model gives it:
 // readStream with the build's limits (its supported modes included); a stream error
