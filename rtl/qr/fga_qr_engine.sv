@@ -1253,4 +1253,18 @@ module fga_qr_engine #(
   end
 `endif
 
+`ifndef YOSYS
+  // Phase log (simulation only, +fga_phase_log; scripts/column_timeline.py reads it):
+  // "PH time H context" at a block's header, "PH time L context column" when the pattern
+  // word of a loading block's column comes (the columns before it are in), "PH time F
+  // context row" when a forwarded row has been copied.
+  bit plog_on;
+  initial plog_on = $test$plusargs("fga_phase_log");
+  always_ff @(posedge clk_i) begin
+    if (plog_on && ld_hdr) $display("PH %0d H %0d", $time, ld_ctx);
+    if (plog_on && ld_pat_we) $display("PH %0d L %0d %0d", $time, ld_ctx, ld_col);
+    if (plog_on && cp_go && cp_last) $display("PH %0d F %0d %0d", $time, cp_dst, fdone_q[cp_dst]);
+  end
+`endif
+
 endmodule
