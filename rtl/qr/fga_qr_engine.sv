@@ -159,6 +159,10 @@ module fga_qr_engine #(
   logic [5:0]         fsh_q [Contexts];     // h: its row and column of forwarded row 0
   logic [5:0]         fdone_q [Contexts];   // forwarded rows written
   logic [5:0]         fpos_q [Contexts];    // next column of the row being written
+  logic [5:0]         fdiag [Contexts];     // forwarded rows whose diagonal is written
+  always_comb
+    for (int c = 0; c < Contexts; c++)
+      fdiag[c] = fdone_q[c] + {5'd0, fpos_q[c] != fdone_q[c]};
 
   // ---------------------------------------------------------------------------
   // Loader
@@ -348,14 +352,18 @@ module fga_qr_engine #(
       // Evaluate unit then reads each row only once its write has landed (pend_q).
       early = kc != 6'd0 && applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc - 6'd1 &&
               busy_q[c*MaxCols + 32'(kc[ColBits-1:0])];
-      // A forwarded row r is in once fdone_q > r. Down-dating: pivot k's sum q_{k+1} reads
-      // column k + 1's rows k .., so the pivot waits for row k + 1 too (the job of
-      // reflection k holding column k + 1 then waits only for the Evaluate unit's reads,
-      // never for the block before: two such jobs could hold an Update unit's two threads
-      // while that block needs it).
+      // A forwarded row r is in once fdone_q > r, its diagonal (copied first, from the
+      // source's alpha at its publication) once fdiag > r. Down-dating: pivot k's sum
+      // q_{k+1} reads column k + 1's rows k .., of the forwarded rows only row k + 1's
+      // diagonal, so the pivot waits for that diagonal too (the job of reflection k
+      // holding column k + 1 then waits only for the Evaluate unit's reads, never for the
+      // block before: two such jobs could hold an Update unit's two threads while that
+      // block needs it).
       fneed = (Downdate && kc + 6'd1 < nelim_of[c]) ? kc + 6'd1 : kc;
       pivot_ready = (kc < nelim_of[c]) && loaded[c][kc[ColBits-1:0]] &&
-                    (fneed >= fwd_of[c] || fdone_q[c] > fneed || (fwd_mut && fdone_q[c] == kc)) &&
+                    (((kc >= fwd_of[c] || fdone_q[c] > kc) &&
+                      (fneed == kc || fneed >= fwd_of[c] || fdiag[c] > fneed)) ||
+                     (fwd_mut && fdone_q[c] == kc)) &&
                     !sl_valid_q[c*2 + 32'(kc[0])] &&
                     !sl_ann_q[c*2 + 32'(kc[0])] &&
                     (early || (applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc &&
@@ -402,7 +410,7 @@ module fga_qr_engine #(
       // publication, and the publication for these reads.)
       ev_q_ready[c] = 32'(j) < MaxCols && loaded[c][j[ColBits-1:0]] &&
                       applied_q[c*MaxCols + 32'(j[ColBits-1:0])] == kc &&
-                      (j >= fwd_of[c] || fdone_q[c] > j || fwd_mut) ||
+                      (j >= fwd_of[c] || fdiag[c] > j || fwd_mut) ||
                       cst_q[c] == CtxDrain;  // a block rejected late: its reads are moot
       ev_q_rows[c*64 +: 64] = pat_q[c*MaxCols + 32'(j[ColBits-1:0])] & rows_from(kc);
     end
@@ -799,8 +807,11 @@ module fga_qr_engine #(
       rr    = fsh_q[c] + fdone_q[c];
       // A block whose header asked for rows but did not bind (rejected) takes none.
       ready = working[c] && fbound_q[c] && fdone_q[c] < fwd_of[c] && kev_q[sc] > rr;
+      // The row's diagonal (alpha) is known at the publication; the rest once reflection
+      // rr has reached every later column.
       for (int j = 0; j < MaxCols; j++)
-        if (6'(j) > rr && 6'(j) < cols_of[sc] && applied_q[32'(sc)*MaxCols + j] <= rr) ready = 1'b0;
+        if (fpos_q[c] != fdone_q[c] && 6'(j) > rr && 6'(j) < cols_of[sc] &&
+            applied_q[32'(sc)*MaxCols + j] <= rr) ready = 1'b0;
       if (ready) begin
         cp_found = 1'b1;
         cp_dst   = CtxBits'(c);
@@ -1234,7 +1245,9 @@ module fga_qr_engine #(
     // (A read of column k + 1 for down-dating's q_{k+1} is not the pivot's: the job of
     // reflection k holding that column writes it only after those reads.)
     assign row_pending = pend_flat[32'(rd_ctx)*64 + 32'(a[5:0])] && !ev_aux_q[l];
-    assign row_unfwd   = a[5:0] < fwd_of[rd_ctx] && a[5:0] >= fdone_q[rd_ctx];
+    // (q_{k+1} reads forwarded row k + 1's diagonal, written before the rest of the row.)
+    assign row_unfwd   = a[5:0] < fwd_of[rd_ctx] && a[5:0] >= fdone_q[rd_ctx] &&
+                         !(ev_aux_q[l] && a[5:0] < fdiag[rd_ctx]);
     assert property (@(posedge clk_i) disable iff (!rst_ni) req |-> (!row_pending || late_mutant));
     assert property (@(posedge clk_i) disable iff (!rst_ni) req |-> (!row_unfwd || fwd_mut));
   end
