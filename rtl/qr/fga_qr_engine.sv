@@ -536,13 +536,17 @@ module fga_qr_engine #(
     localparam int unsigned GU    = u / UPG;  // its group
     localparam int unsigned NCols = (MaxCols - LU + UPG - 1) / UPG;
     logic [NColsMax-1:0] cand;
+    logic [3:0]          lane_lim;  // the job's lanes (the bench's run-time limit)
     logic                found, found_pivot;
     logic [CtxBits-1:0]  ctx;
     logic                slot;
+    assign lane_lim = (lane_limit_i == 4'd0 || 32'(lane_limit_i) > Lanes) ? 4'(Lanes) :
+                      lane_limit_i;
 
     always_comb begin
-      logic [NColsMax-1:0] cs;
+      logic [NColsMax-1:0] cs, wt;
       logic                piv;
+      logic [5:0]          ncs;
       found       = 1'b0;
       found_pivot = 1'b0;
       ctx         = '0;
@@ -551,9 +555,18 @@ module fga_qr_engine #(
       for (int c = 0; c < Contexts; c++) begin
         for (int s = 0; s < 2; s++) begin
           cs  = '0;
+          wt  = '0;
           piv = 1'b0;
+          ncs = 6'd0;
           for (int i = 0; i < NColsMax; i++) begin
             if (LU + i * UPG < MaxCols && c % Groups == GU) begin
+              // Columns that still take the reflection before (in a job of it or waiting
+              // for one): a job that holds no pivot waits to take them too.
+              wt[i] = working[c] && loaded[c][LU + i*UPG] &&
+                      (sl_valid_q[c*2+s] || sl_ann_q[c*2+s]) && !sl_null_q[c*2+s] &&
+                      6'(LU + i * UPG) < cols_of[c] && 6'(LU + i * UPG) > sl_k_q[c*2+s] &&
+                      applied_q[c*MaxCols + LU + i*UPG] == sl_k_q[c*2+s] - 6'd1 &&
+                      term[c*2+s][LU + i*UPG];
               // Announced reflections take jobs too: their dot products start early.
               cs[i] = working[c] && loaded[c][LU + i*UPG] &&
                       (sl_valid_q[c*2+s] || sl_ann_q[c*2+s]) &&
@@ -562,8 +575,12 @@ module fga_qr_engine #(
                       applied_q[c*MaxCols + LU + i*UPG] == sl_k_q[c*2+s] &&
                       !busy_q[c*MaxCols + LU + i*UPG] && term[c*2+s][LU + i*UPG];
               if (cs[i] && 6'(LU + i * UPG) == sl_k_q[c*2+s] + 6'd1) piv = 1'b1;
+              ncs = ncs + {5'd0, cs[i]};
             end
           end
+          // A job that holds no pivot and would leave some of the unit's columns of its
+          // reflection to a second job waits for them, unless it fills the lanes.
+          if (!piv && wt != '0 && ncs < {2'd0, lane_lim}) cs = '0;
           // While a block loads, only the job holding its next pivot goes (the chain);
           // the other columns wait to be taken together once the block is in.
           if (cst_q[c] == CtxLoad && !piv) cs = '0;
@@ -582,14 +599,12 @@ module fga_qr_engine #(
     // Lane l takes the l-th candidate (constant indices only: a prefix count).
     always_comb begin
       logic [3:0] taken_lanes;
-      logic [3:0] limit;
-      limit = (lane_limit_i == 4'd0 || 32'(lane_limit_i) > Lanes) ? 4'(Lanes) : lane_limit_i;
       u_pick[u] = '0;
       job_lane_en[u]  = '0;
       job_lane_col[u] = '0;
       taken_lanes = 4'd0;
       for (int i = 0; i < NColsMax; i++) begin
-        if (cand[i] && taken_lanes < limit) begin
+        if (cand[i] && taken_lanes < lane_lim) begin
           u_pick[u][i] = 1'b1;
           for (int l = 0; l < Lanes; l++) begin
             if (4'(l) == taken_lanes) begin
@@ -598,7 +613,7 @@ module fga_qr_engine #(
             end
           end
         end
-        taken_lanes = taken_lanes + {3'd0, cand[i] && taken_lanes < limit};
+        taken_lanes = taken_lanes + {3'd0, cand[i] && taken_lanes < lane_lim};
       end
     end
 

@@ -16,7 +16,8 @@ module fga_chain #(
   // (the second takes tau from the first by forwarding): two contexts, a few units.
   parameter int unsigned NU             = 3,
   parameter int unsigned Lanes          = 8,
-  parameter int unsigned Contexts       = 2
+  parameter int unsigned Contexts       = 2,
+  parameter int unsigned Groups         = 1
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,
@@ -179,7 +180,7 @@ module fga_chain #(
     .NU      (NU),
     .Lanes   (Lanes),
     .Contexts(Contexts),
-    .Groups  (1)
+    .Groups  (Groups)
   ) u_engine (
     .clk_i       (clk_i),
     .rst_ni      (rst_ni),

@@ -7,7 +7,8 @@ module fga_top #(
   parameter int unsigned MemWords     = 32768,
   parameter int unsigned NU           = 3,
   parameter int unsigned Lanes        = 8,
-  parameter int unsigned Contexts     = 2
+  parameter int unsigned Contexts     = 2,
+  parameter int unsigned Groups       = 1
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,
@@ -54,7 +55,8 @@ module fga_top #(
     .SupportedModes(SupportedModes),
     .NU            (NU),
     .Lanes         (Lanes),
-    .Contexts      (Contexts)
+    .Contexts      (Contexts),
+    .Groups        (Groups)
   ) u_chain (
     .clk_i        (clk_i),
     .rst_ni       (rst_ni),
