@@ -59,6 +59,7 @@ module fga_qr_engine #(
   end
 
   localparam int unsigned CtxBits  = $clog2(Contexts);
+  localparam logic [63:0] RowMask  = (MaxRows >= 64) ? '1 : (64'd1 << MaxRows) - 64'd1;
   localparam bit          Downdate = fga_pkg::QR_DOWNDATE;  // norm down-dating (fga_qr_evaluate)
   localparam int unsigned ColBits  = $clog2(MaxCols);
   localparam int unsigned AddrBits = CtxBits + 6;
@@ -301,6 +302,10 @@ module fga_qr_engine #(
                                      local_of(6'(aux_col))];
   assign aux2_data   = bank_aux2_data[unit_of(32'(aux2_ctx), 6'(aux2_col)) * NColsMax +
                                       local_of(6'(aux2_col))];
+  // Whether the shared port's entry is in its column's pattern, for the forwarding copy
+  // and the output (one lookup for both: they never hold the port in the same cycle).
+  logic aux_present;
+  assign aux_present = pat_q[32'(aux_ctx)*MaxCols + 32'(aux_col)][aux_addr[5:0]];
 
   // ---------------------------------------------------------------------------
   // Evaluate unit
@@ -346,12 +351,29 @@ module fga_qr_engine #(
     for (int c = 0; c < Contexts; c++) begin
       logic [5:0] kc, lc, fneed;
       logic       pivot_ready, res_ready, early;
+      logic [5:0] kapp, lapp;
+      logic       kbusy, lbusy;
       kc    = kev_q[c];
       lc    = cols_of[c] - 6'd1;
+      // Column kc's and column lc's state, selected over this context's columns only (an
+      // index c * MaxCols + kc would compare against every context's every column).
+      kapp  = '0;
+      kbusy = 1'b0;
+      lapp  = '0;
+      lbusy = 1'b0;
+      for (int j = 0; j < MaxCols; j++) begin
+        if (kc[ColBits-1:0] == ColBits'(j)) begin
+          kapp  = applied_q[c*MaxCols + j];
+          kbusy = busy_q[c*MaxCols + j];
+        end
+        if (lc[ColBits-1:0] == ColBits'(j)) begin
+          lapp  = applied_q[c*MaxCols + j];
+          lbusy = busy_q[c*MaxCols + j];
+        end
+      end
       // The pivot goes as soon as its last update (reflection k - 1) is under way: the
       // Evaluate unit then reads each row only once its write has landed (pend_q).
-      early = kc != 6'd0 && applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc - 6'd1 &&
-              busy_q[c*MaxCols + 32'(kc[ColBits-1:0])];
+      early = kc != 6'd0 && kapp == kc - 6'd1 && kbusy;
       // A forwarded row r is in once fdone_q > r, its diagonal (copied first, from the
       // source's alpha at its publication) once fdiag > r. Down-dating: pivot k's sum
       // q_{k+1} reads column k + 1's rows k .., of the forwarded rows only row k + 1's
@@ -366,12 +388,10 @@ module fga_qr_engine #(
                      (fwd_mut && fdone_q[c] == kc)) &&
                     !sl_valid_q[c*2 + 32'(kc[0])] &&
                     !sl_ann_q[c*2 + 32'(kc[0])] &&
-                    (early || (applied_q[c*MaxCols + 32'(kc[ColBits-1:0])] == kc &&
-                               !busy_q[c*MaxCols + 32'(kc[ColBits-1:0])]));
+                    (early || (kapp == kc && !kbusy));
       res_ready = cst_q[c] == CtxElim && (kc == nelim_of[c]) && !res_done_q[c] &&
                   (lc < nelim_of[c] ||
-                   (applied_q[c*MaxCols + 32'(lc[ColBits-1:0])] == nelim_of[c] &&
-                    !busy_q[c*MaxCols + 32'(lc[ColBits-1:0])]));
+                   (lapp == nelim_of[c] && !lbusy));
       if (!found && working[c] && ev_idle[c] && (pivot_ready || res_ready)) begin
         found     = 1'b1;
         ev_start  = 1'b1;
@@ -403,16 +423,25 @@ module fga_qr_engine #(
   logic [Contexts*2-1:0]  ev_q_hold;  // per reflection slot: column k + 1 not yet read
   always_comb begin
     for (int c = 0; c < Contexts; c++) begin
-      logic [5:0] kc, j;
+      logic [5:0]  kc, j, japp;
+      logic [63:0] jpat;
       kc = ev_q_k[c*6 +: 6];
       j  = kc + 6'd1;
+      japp = '0;
+      jpat = '0;
+      for (int i = 0; i < MaxCols; i++) begin
+        if (j[ColBits-1:0] == ColBits'(i)) begin
+          japp = applied_q[c*MaxCols + i];
+          jpat = pat_q[c*MaxCols + i];
+        end
+      end
       // (Reflection k's job may hold the column already: its writes wait for the
       // publication, and the publication for these reads.)
       ev_q_ready[c] = 32'(j) < MaxCols && loaded[c][j[ColBits-1:0]] &&
-                      applied_q[c*MaxCols + 32'(j[ColBits-1:0])] == kc &&
+                      japp == kc &&
                       (j >= fwd_of[c] || fdiag[c] > j || fwd_mut) ||
                       cst_q[c] == CtxDrain;  // a block rejected late: its reads are moot
-      ev_q_rows[c*64 +: 64] = pat_q[c*MaxCols + 32'(j[ColBits-1:0])] & rows_from(kc);
+      ev_q_rows[c*64 +: 64] = jpat & rows_from(kc);
     end
   end
 
@@ -770,7 +799,7 @@ module fga_qr_engine #(
     .residual_i (residual_q[out_ctx]),
     .col_o      (out_col),
     .alpha_i    (alpha_q[32'(out_ctx)*MaxCols + 32'(out_col)]),
-    .pat_i      (pat_q[32'(out_ctx)*MaxCols + 32'(out_col)]),
+    .present_i  (aux_present),
     .aux_gnt_i  (!ev_aux_req[0] && !cp_aux),
     .aux_addr_o (out_aux_addr),
     .aux_data_i (aux_data),
@@ -786,7 +815,7 @@ module fga_qr_engine #(
   assign aux_addr  = ev_aux_req[0] ? ev_aux_addr[AddrBits-1:0] :
                      cp_aux ? {cp_src, cp_arow} : out_aux_addr;
   assign aux_col   = ev_aux_req[0] ? ev_aux_col[ColBits-1:0] :
-                     cp_aux ? cp_acol[ColBits-1:0] : ColBits'(out_col);
+                     cp_aux ? cp_acol : ColBits'(out_col);
   assign aux2_addr = ev_aux_addr[2*AddrBits-1:AddrBits];
   assign aux2_col  = ev_aux_col[2*ColBits-1:ColBits];
 
@@ -800,7 +829,8 @@ module fga_qr_engine #(
   // ---------------------------------------------------------------------------
   logic               cp_found, cp_go, cp_aux, cp_diag, cp_last, cp_block;
   logic [CtxBits-1:0] cp_dst, cp_src;
-  logic [5:0]         cp_arow, cp_acol, cp_brow, cp_bcol, cp_m;
+  logic [5:0]         cp_arow, cp_brow, cp_bcol, cp_m;
+  logic [ColBits-1:0] cp_acol;  // the source column read (below MaxCols)
   logic [31:0]        cp_data;
   logic               fwd_mut;    // the mutant evaluates a pivot before its row is in
   logic               fwd_ok;     // the header on the input stream can bind to prev_ctx_q
@@ -824,9 +854,16 @@ module fga_qr_engine #(
       ready = working[c] && fbound_q[c] && fdone_q[c] < fwd_of[c] && kev_q[sc] > rr;
       // The row's diagonal (alpha) is known at the publication; the rest once reflection
       // rr has reached every later column.
-      for (int j = 0; j < MaxCols; j++)
-        if (fpos_q[c] != fdone_q[c] && 6'(j) > rr && 6'(j) < cols_of[sc] &&
-            applied_q[32'(sc)*MaxCols + j] <= rr) ready = 1'b0;
+      // (The source's applied counts selected by an explicit compare per context: an
+      // index sc * MaxCols + j would build a mux over every context's every column.)
+      for (int j = 0; j < MaxCols; j++) begin
+        logic [5:0] a;
+        a = applied_q[j];
+        for (int s = 1; s < Contexts; s++)
+          if (sc == CtxBits'(s)) a = applied_q[s*MaxCols + j];
+        if (fpos_q[c] != fdone_q[c] && 6'(j) > rr && 6'(j) < cols_of[sc] && a <= rr)
+          ready = 1'b0;
+      end
       if (ready) begin
         cp_found = 1'b1;
         cp_dst   = CtxBits'(c);
@@ -839,7 +876,7 @@ module fga_qr_engine #(
     cp_last = fpos_q[cp_dst] >= cp_m;
     cp_diag = fpos_q[cp_dst] == fdone_q[cp_dst];
     cp_bcol = cp_last ? cols_of[cp_dst] - 6'd1 : fpos_q[cp_dst];
-    cp_acol = cp_last ? cols_of[cp_src] - 6'd1 : fsh_q[cp_dst] + fpos_q[cp_dst];
+    cp_acol = ColBits'(cp_last ? cols_of[cp_src] - 6'd1 : fsh_q[cp_dst] + fpos_q[cp_dst]);
     // The destination bank's write port: an Update unit's write or a loaded value first.
     cp_block = (cp_bcol < 6'(MaxCols)) &&
                (unit_wr_en[unit_of(32'(cp_dst), cp_bcol)][local_of(cp_bcol)] ||
@@ -848,7 +885,7 @@ module fga_qr_engine #(
     cp_go  = cp_found && !cp_block && (cp_diag || !ev_aux_req[0]);
   end
   assign cp_data = cp_diag ? alpha_q[32'(cp_src)*MaxCols + 32'(cp_arow)] :
-                   pat_q[32'(cp_src)*MaxCols + 32'(cp_acol)][cp_arow] ? aux_data :
+                   aux_present ? aux_data :
                    fga_pkg::FP_POS_ZERO;
 
   // The header on the input stream (the loader's check): T rows from prev_ctx_q, which
@@ -953,6 +990,9 @@ module fga_qr_engine #(
           busy_d[c*MaxCols + j]    = 1'b0;
         end
         if (ld_pat_we && ld_ctx == CtxBits'(c) && ld_col == 6'(j)) pat_d[c*MaxCols + j] = ld_pat;
+        // Rows at or past MaxRows never exist (the loader rejects such patterns): their
+        // pattern bits are constant zeros, which the synthesis removes downstream.
+        pat_d[c*MaxCols + j] = pat_d[c*MaxCols + j] & RowMask;
       end
     end
   end
@@ -1155,7 +1195,7 @@ module fga_qr_engine #(
     if (ev_pub) begin
       alpha_q[32'(ev_out_ctx)*MaxCols + 32'(ev_out_k[ColBits-1:0])] <= ev_out_alpha;
       sl_k_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)]    <= ev_out_k;
-      sl_s_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)]    <= ev_out_s;
+      sl_s_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)]    <= ev_out_s & RowMask;
       sl_beta_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)] <= ev_out_beta;
       sl_null_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)] <= ev_out_null;
     end
@@ -1163,7 +1203,7 @@ module fga_qr_engine #(
     for (int c = 0; c < Contexts; c++) begin
       if (ev_ann[c]) begin
         sl_k_q[c*2 + 32'(kev_q[c][0])]    <= kev_q[c];
-        sl_s_q[c*2 + 32'(kev_q[c][0])]    <= ev_ann_s[c*64 +: 64];
+        sl_s_q[c*2 + 32'(kev_q[c][0])]    <= ev_ann_s[c*64 +: 64] & RowMask;
         sl_null_q[c*2 + 32'(kev_q[c][0])] <= 1'b0;
       end
     end

@@ -27,9 +27,9 @@ module fga_qr_output #(
   input  logic [31:0]        status_i,      // everything but the non-finite result bit
   input  logic [31:0]        cycles_i,
   input  logic [31:0]        residual_i,
-  output logic [5:0]         col_o,         // column looked up in alpha_i and pat_i
+  output logic [5:0]         col_o,         // column looked up in alpha_i and the pattern
   input  logic [31:0]        alpha_i,
-  input  logic [63:0]        pat_i,
+  input  logic               present_i,     // the shared port's entry is in its column's pattern
   // Shared bank read port (granted when the Evaluate unit does not use it)
   input  logic               aux_gnt_i,
   output logic [CtxBits+5:0] aux_addr_o,
@@ -67,7 +67,7 @@ module fga_qr_output #(
   assign col_o      = c_q;
   assign aux_addr_o = {ctx_q, i_q};
   assign entry      = (state_q == OUpper && c_q == i_q) ? alpha_i :
-                      pat_i[i_q] ? aux_data_i : fga_pkg::FP_POS_ZERO;
+                      present_i ? aux_data_i : fga_pkg::FP_POS_ZERO;
 
   always_comb begin
     state_d     = state_q;

@@ -403,13 +403,18 @@ module fga_qr_update #(
   assign wr_lane_en  = lane_en_q[wt];
   assign wr_lane_col = lane_col_q[wt];
 
+  // Per column, an AND-OR over the lanes that hold it (at most one: the lanes' columns
+  // are distinct), not a part-select at a run-time offset, which Yosys maps to a shifter
+  // of all NCols x 32 bits per lane.
   always_comb begin
     wr_en_o   = '0;
     wr_data_o = '0;
-    for (int l = 0; l < Lanes; l++) begin
-      if (wr_lane_en[l] && lane_wr_valid[l]) begin
-        wr_en_o[wr_lane_col[l*LocBits +: LocBits]] = 1'b1;
-        wr_data_o[wr_lane_col[l*LocBits +: LocBits]*32 +: 32] = lane_wr_data[l*32 +: 32];
+    for (int c = 0; c < NCols; c++) begin
+      for (int l = 0; l < Lanes; l++) begin
+        if (wr_lane_en[l] && lane_wr_valid[l] && 32'(wr_lane_col[l*LocBits +: LocBits]) == c) begin
+          wr_en_o[c]          = 1'b1;
+          wr_data_o[c*32 +: 32] = wr_data_o[c*32 +: 32] | lane_wr_data[l*32 +: 32];
+        end
       end
     end
   end
