@@ -5,8 +5,8 @@
 # Writes RESULTS/synth/<module>[_<config>].{log,stat.json} and RESULTS/synth.json.
 #   synth/synth.sh RESULTS_DIR
 # UNITS (default: the four FP units), QR_CONFIGS, BSUB_CONFIGS and TOP_CONFIGS (defaults below; ""
-# skips them: the engine's default configuration and fga_top take Yosys the better part
-# of an hour each) select what runs; synth.json keeps the entries of earlier runs that
+# skips them: the engine's default configuration and fga_top take Yosys 10 to 15 minutes
+# of CPU each) select what runs; synth.json keeps the entries of earlier runs that
 # this run did not redo.
 # Logic levels: cells (LUT, MUXF7/8, CARRY4) on the longest path between flip-flops
 # or ports, from `ltp -noff` after deleting flip-flops and DSP/RAM blocks (ltp does
