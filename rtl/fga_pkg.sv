@@ -108,8 +108,7 @@ package fga_pkg;
     LaneInit = 3'd1,  // every partial := -0 (absent)
     LaneDot  = 3'd2,  // partial[q] += present ? a * b : -0
     LaneTree = 3'd3,  // partial[dst] := partial[qa] + partial[qb]
-    LaneMul  = 3'd4,  // result := a * b
-    LaneAdd  = 3'd5,  // result := a + b, or a - b with sub
+    LaneMul  = 3'd4,  // the scale t := a * b
     LaneUpd  = 3'd6   // write row: b - t * a (t: the lane's scale register)
   } lane_op_e;
 

@@ -28,13 +28,16 @@
 //
 // Two lanes (one when Threads = 1): thread t issues on lane t mod 2, each with its own
 // read port and v-buffer write port, so two threads' pivot reads go side by side. On
-// each lane one operation issues per cycle (the thread prio_i first, then a tree or
-// scalar op before a read, the lowest-numbered thread first), with the Update
-// units' readiness rules (fga_qr_update); the lane's partial banks t / 2 (the sums of
-// squares) and TpL + t / 2 (q) are the thread's. Each thread has a stream machine (reads,
-// trees, the announcement) and a scalar machine (square root to publication), so that a
-// kept d starts the scalar path while S is still being copied.
-// The square root, the divide and the publication take one thread per cycle each.
+// each lane one operation issues per cycle (the thread prio_i first, then a tree add
+// before a read, the lowest-numbered thread first), with the Update units' readiness
+// rules (fga_qr_update); the lane's partial banks t / 2 (the sums of squares) and
+// TpL + t / 2 (q) are the thread's. Each thread has a stream machine (reads, trees, the
+// announcement) and a scalar machine (square root to publication), so that a kept d
+// starts the scalar path while S is still being copied. The scalar machine has its own
+// multiply (x_0 * alpha) and add (v_0, then s - x_0 * alpha) beside the lanes, so it
+// never waits for a lane's adder slot. The square root, the divide, the scalar multiply,
+// the scalar add and the publication take one thread per cycle each (prio_i first for
+// the multiply and the add).
 module fga_qr_evaluate #(
   parameter int unsigned Threads  = 4,  // = the engine's Contexts
   parameter int unsigned ColBits  = 5,
@@ -104,25 +107,15 @@ module fga_qr_evaluate #(
   localparam logic [3:0] ReadyAdd  = 4'(fga_pkg::QR_MUL_LAT + 1);
   localparam int unsigned K        = fga_pkg::QR_K;
   localparam int unsigned KBits    = fga_pkg::QR_KBITS;
-  // A multiply's result leaves with that of an add issued ResGap cycles before it.
-  localparam int unsigned ResGap   = fga_pkg::QR_ADD_LAT - fga_pkg::QR_MUL_LAT;
   localparam int unsigned Banks    = 2 * TpL;  // per lane: sums of squares, then q
   localparam int unsigned LBBits   = (Banks > 1) ? $clog2(Banks) : 1;
-  if (fga_pkg::QR_ADD_LAT <= fga_pkg::QR_MUL_LAT) begin : g_lat_check
-    $error("fga_qr_evaluate: the scalar schedule needs QR_ADD_LAT > QR_MUL_LAT");
-  end
 
   // Stream phases (ph_q: reads, trees, the announcement) and scalar phases (sc_q: square
   // root to publication, EIdle when none) of one thread, in one type for the phase log.
   typedef enum logic [4:0] {
     EIdle, EInit, EDot, ETree, EWaitS, ECheck, EWaitG, EAnn, EQWait, EQInit, EQDot, EQTree,
-    EQWaitS, EQLatch, ESqrt, ESqrtWait, EV0, EMulP, EWaitP, EQ, EWaitQ, EDiv, EDivWait, EPub
+    EQWaitS, EQLatch, ESqrt, ESqrtWait, EV0, EWaitP, EQ, EWaitQ, EDiv, EDivWait, EPub
   } phase_e;
-
-  // Scalar results, by kind (with the thread in the lane's result id).
-  localparam logic [1:0] IdV0 = 2'd0;  // x_0 - alpha
-  localparam logic [1:0] IdP  = 2'd1;  // x_0 * alpha
-  localparam logic [1:0] IdQ  = 2'd2;  // s - x_0 * alpha
 
   // What a read is for (the issue register's rd field).
   localparam logic [1:0] RdSum  = 2'd0;  // a term of the sum of squares (and the copy, pivot)
@@ -158,9 +151,9 @@ module fga_qr_evaluate #(
   logic [4:0]  unit_flags_q [Threads];  // square root, divide, down-date pipe, q of before
   logic [MulSlack-1:0] addhist_q [ELanes];  // per lane: a multiply-add issued 1..M cycles ago
   logic [MulSlack-1:0] addhist_d [ELanes];
-  logic [ResGap-1:0]   reshist_q [ELanes];  // per lane: a scalar add issued 1..ResGap cycles ago
-  logic [ResGap-1:0]   reshist_d [ELanes];
   logic [Threads-1:0]  v0_pend_q, v0_pend_d;       // v_0 known, not yet in the v buffer
+  // The scalar machine (EV0): x_0 * alpha and x_0 - alpha issued; x_0 * alpha back.
+  logic [Threads-1:0]  p_sent_q, p_sent_d, v0_sent_q, v0_sent_d, p_have_q, p_have_d;
   logic [Threads-1:0]  v0_in_q, v0_in_d;           // v_0 in the v buffer
   logic [Threads-1:0]  x0_have_q, x0_have_d;       // x_0 read
   logic [Threads-1:0]  ann_done_q, ann_done_d;     // this pivot's reflection announced
@@ -196,14 +189,13 @@ module fga_qr_evaluate #(
   logic [ELanes*Banks*32-1:0] lane_acc0;
   logic [Threads*32-1:0]    acc0, acc0_q;  // by thread: the sum of squares, q
 
-  // Lane (per lane), square root and divide results, with their thread.
-  logic [ELanes-1:0]            lane_res_valid;
-  logic [ELanes*(TBits+2)-1:0]  lane_res_id;
-  logic [ELanes*32-1:0]         lane_res;
-  logic              sqrt_out, div_out;
-  logic [TBits-1:0]  sqrt_tag, div_tag;
-  logic [31:0]       sqrt_result, div_result;
-  fga_pkg::fp_status_t sqrt_status, div_status;
+  // Square root, divide and the scalar multiply and add: results, with their thread (the
+  // add's tag also says whether it is s - x_0 * alpha or v_0).
+  logic              sqrt_out, div_out, smul_out, sadd_out;
+  logic [TBits-1:0]  sqrt_tag, div_tag, smul_tag;
+  logic [TBits:0]    sadd_tag;
+  logic [31:0]       sqrt_result, div_result, smul_result, sadd_result;
+  fga_pkg::fp_status_t sqrt_status, div_status, smul_status, sadd_status;
 
   // The down-date pipes' results (one pipe per lane): d of thread g_t, kept or not.
   logic [ELanes-1:0]  g_valid, g_keep;
@@ -221,11 +213,10 @@ module fga_qr_evaluate #(
   logic [KBits-1:0]  part [Threads];
   logic [KBits-1:0]  qa [Threads];
   logic [KBits-1:0]  qb [Threads];
-  logic [31:0]       opa [Threads];
-  logic [31:0]       opb [Threads];
-  logic [1:0]        rid [Threads];
-  logic              add_wait [Threads];  // an adder op held by a pivot read's multiply
+  logic              add_wait [Threads];  // a tree add held by a pivot read's multiply
   logic              want_sqrt [Threads];
+  logic              want_smul [Threads];  // x_0 * alpha
+  logic              want_sadd [Threads];  // x_0 - alpha, or s - x_0 * alpha
   logic              want_div [Threads];
   logic              want_pub [Threads];
   logic [31:0]       alpha [Threads];
@@ -251,6 +242,7 @@ module fga_qr_evaluate #(
     for (int t = 0; t < Threads; t++) begin
       logic [2*KBits-1:0] ab;
       logic               qb_sel;
+      int unsigned        b;  // the tree's bank: the sums of squares, or q
       row[t]  = fga_pkg::lowest_set64(rem_q[t]);
       part[t] = KBits'(row[t] - k_q[t]);
       ab      = fga_pkg::tree_step(step_q[t], swap);
@@ -259,15 +251,15 @@ module fga_qr_evaluate #(
       alpha[t] = alpha_of(root_q[t], x0_q[t][31]);
       qb_sel  = ph_q[t] == EQInit || ph_q[t] == EQDot || ph_q[t] == EQTree;
       bank_q_sel[t] = qb_sel;
+      b       = qb_sel ? Threads + t : t;
       can[t]  = 1'b0;
       rd[t]   = 1'b0;
       rkind[t] = RdSum;
       add_wait[t] = 1'b0;
       op[t]   = fga_pkg::LaneNop;
-      opa[t]  = x0_q[t];
-      opb[t]  = alpha[t];
-      rid[t]  = IdV0;
       want_sqrt[t] = sc_q[t] == ESqrt;
+      want_smul[t] = sc_q[t] == EV0 && x0_have_q[t] && !p_sent_q[t];
+      want_sadd[t] = (sc_q[t] == EV0 && x0_have_q[t] && !v0_sent_q[t]) || sc_q[t] == EQ;
       want_div[t]  = sc_q[t] == EDiv;
       // A reflection is published once its v_0 is in the v buffer (after its
       // announcement).
@@ -295,8 +287,6 @@ module fga_qr_evaluate #(
           can[t]   = rdy_q[(Threads + t)*K + 32'(part[t])] <= ReadyAdd;
         end
         ETree, EQTree: begin
-          int unsigned b;
-          b = qb_sel ? Threads + t : t;
           op[t]  = fga_pkg::LaneTree;
           can[t] = rdy_q[b*K + 32'(qa[t])] <= 4'd1 && rdy_q[b*K + 32'(qb[t])] <= 4'd1 &&
                    !addhist_q[t % ELanes][MulSlack-1];
@@ -305,53 +295,23 @@ module fga_qr_evaluate #(
         end
         default: ;
       endcase
-      // The scalar machine's operation goes before the stream's.
-      unique case (sc_q[t])
-        EV0: if (x0_have_q[t]) begin
-          rd[t]  = 1'b0;
-          bank_q_sel[t] = 1'b0;
-          op[t]  = fga_pkg::LaneAdd;
-          rid[t] = IdV0;
-          can[t] = !addhist_q[t % ELanes][MulSlack-1];
-          add_wait[t] = addhist_q[t % ELanes][MulSlack-1];
-        end
-        EMulP: begin
-          // Its result would leave with that of an add issued ResGap cycles before.
-          rd[t]  = 1'b0;
-          bank_q_sel[t] = 1'b0;
-          op[t]  = fga_pkg::LaneMul;
-          rid[t] = IdP;
-          can[t] = !reshist_q[t % ELanes][ResGap-1];
-          add_wait[t] = 1'b0;
-        end
-        EQ: begin
-          rd[t]  = 1'b0;
-          bank_q_sel[t] = 1'b0;
-          op[t]  = fga_pkg::LaneAdd;
-          opa[t] = sum_q[t];
-          opb[t] = p_q[t];
-          rid[t] = IdQ;
-          can[t] = !addhist_q[t % ELanes][MulSlack-1];
-          add_wait[t] = addhist_q[t % ELanes][MulSlack-1];
-        end
-        default: ;
-      endcase
     end
   end
 
-  // Per lane, one operation, and one square root, one divide and one publication per
-  // cycle. On a lane, the thread prio_i (if it is the lane's) goes first: of two blocks of
-  // a chain the younger waits for the older one's rows. Then a tree or scalar op of
-  // another thread of the lane (one step of its chain), then another thread's read
-  // (the reads stream in as rows land), the lowest-numbered thread first. An adder op
-  // whose slot a pivot read's multiply takes (decided MulSlack cycles before), and a v_0
-  // waiting for the lane's v-buffer write port, hold the lane's other threads' reads
-  // until they have gone, and the first thread's too if they are its own.
+  // Per lane, one operation, and one square root, one divide, one scalar multiply, one
+  // scalar add and one publication per cycle. On a lane, the thread prio_i (if it is the
+  // lane's) goes first: of two blocks of a chain the younger waits for the older one's
+  // rows. Then a tree add of another thread of the lane (one step of its chain), then
+  // another thread's read (the reads stream in as rows land), the lowest-numbered thread
+  // first. A tree add whose slot a pivot read's multiply takes (decided MulSlack cycles
+  // before), and a v_0 waiting for the lane's v-buffer write port, hold the lane's other
+  // threads' reads until they have gone, and the first thread's too if they are its own.
+  // The scalar multiply and add go to the thread prio_i first, then the lowest-numbered.
   logic [ELanes-1:0] go, v0_go;
   logic [TBits-1:0]  who [ELanes];
   logic [TBits-1:0]  v0_who [ELanes];
-  logic              sqrt_go, div_go, pub_go;
-  logic [TBits-1:0]  sqrt_who, div_who, pub_who;
+  logic              sqrt_go, div_go, pub_go, smul_go, sadd_go;
+  logic [TBits-1:0]  sqrt_who, div_who, pub_who, smul_who, sadd_who;
   logic [ELanes-1:0] copy_now;  // the lane's issue register holds a read copied into v
   logic [Threads-1:0] v0_ready;  // v_0 known and its reflection announced
 
@@ -360,6 +320,8 @@ module fga_qr_evaluate #(
     sqrt_go = 1'b0;  sqrt_who = '0;
     div_go = 1'b0;   div_who = '0;
     pub_go = 1'b0;   pub_who = '0;
+    smul_go = 1'b0;  smul_who = '0;
+    sadd_go = 1'b0;  sadd_who = '0;
     for (int l = 0; l < ELanes; l++) begin
       logic hold_all, hold_other, prio_here;
       go[l] = 1'b0;     who[l] = '0;
@@ -391,7 +353,11 @@ module fga_qr_evaluate #(
       if (want_sqrt[t]) begin sqrt_go = 1'b1; sqrt_who = TBits'(t); end
       if (want_div[t])  begin div_go = 1'b1;  div_who = TBits'(t);  end
       if (want_pub[t])  begin pub_go = 1'b1;  pub_who = TBits'(t);  end
+      if (want_smul[t]) begin smul_go = 1'b1; smul_who = TBits'(t); end
+      if (want_sadd[t]) begin sadd_go = 1'b1; sadd_who = TBits'(t); end
     end
+    if (want_smul[prio_i]) smul_who = prio_i;
+    if (want_sadd[prio_i]) sadd_who = prio_i;
   end
 
   // Issue registers, per lane: the decision of the previous cycle, as the lane sees it.
@@ -405,9 +371,6 @@ module fga_qr_evaluate #(
   logic [KBits-1:0]  iss_q_q [ELanes];
   logic [KBits-1:0]  iss_qa_q [ELanes];
   logic [KBits-1:0]  iss_qb_q [ELanes];
-  logic [31:0]       iss_a_q [ELanes];
-  logic [31:0]       iss_b_q [ELanes];
-  logic [1:0]        iss_id_q [ELanes];
 
   // The value read on each lane's port: rows outside the column's pattern as +0 (q reads
   // only the rows of column k + 1's pattern).
@@ -425,13 +388,22 @@ module fga_qr_evaluate #(
     end
   end
 
-  // A lane result of kind id for thread t in this cycle (on the thread's lane).
-  logic [2:0] res_hit [Threads];
+  // The scalar multiply's and add's results for thread t in this cycle: x_0 * alpha,
+  // v_0 and s - x_0 * alpha.
+  logic [Threads-1:0] p_hit, v0_hit, q_hit;
+  always_comb begin
+    for (int t = 0; t < Threads; t++) begin
+      p_hit[t]  = smul_out && smul_tag == TBits'(t);
+      v0_hit[t] = sadd_out && sadd_tag == {TBits'(t), 1'b0};
+      q_hit[t]  = sadd_out && sadd_tag == {TBits'(t), 1'b1};
+    end
+  end
+
+  // A pivot started now down-dates: q_k was formed by the thread's pivot before.
+  logic [Threads-1:0] start_dd;
   always_comb begin
     for (int t = 0; t < Threads; t++)
-      for (int id = 0; id < 3; id++)
-        res_hit[t][id] = lane_res_valid[t % ELanes] &&
-                         lane_res_id[(t % ELanes)*(TBits+2) +: TBits+2] == {TBits'(t), 2'(id)};
+      start_dd[t] = Downdate && !residual_i && qv_q[t] && q_nk_q[t] == k_i && k_i != 6'd0;
   end
 
   // The down-date pipe's result for thread t in this cycle (on the thread's lane).
@@ -452,9 +424,11 @@ module fga_qr_evaluate #(
     rej_d     = rej_q;
     qread_d   = qread_q;
     qv_d      = qv_q;
+    p_sent_d  = p_sent_q;
+    v0_sent_d = v0_sent_q;
+    p_have_d  = p_have_q;
     for (int l = 0; l < ELanes; l++) begin
       addhist_d[l] = {addhist_q[l][MulSlack-2:0], go[l] && op[who[l]] == fga_pkg::LaneDot};
-      reshist_d[l] = ResGap'({reshist_q[l], go[l] && op[who[l]] == fga_pkg::LaneAdd});
       if (v0_go[l]) begin
         v0_pend_d[v0_who[l]] = 1'b0;
         v0_in_d[v0_who[l]]   = 1'b1;
@@ -470,46 +444,36 @@ module fga_qr_evaluate #(
       rem_d[t]  = rem_q[t];
       step_d[t] = step_q[t];
       if (go[t % ELanes] && who[t % ELanes] == TBits'(t)) begin
-        if (op[t] == fga_pkg::LaneAdd || op[t] == fga_pkg::LaneMul) begin
-          // The scalar machine's operation.
-          unique case (sc_q[t])
-            EV0:   sc_d[t] = EMulP;
-            EMulP: sc_d[t] = EWaitP;
-            EQ:    sc_d[t] = EWaitQ;
-            default: ;
-          endcase
-        end else begin
-          unique case (ph_q[t])
-            EInit: begin
-              ph_d[t] = (rem_q[t] == 64'd0) ? ETree : EDot;  // a residual without rows
+        unique case (ph_q[t])
+          EInit: begin
+            ph_d[t] = (rem_q[t] == 64'd0) ? ETree : EDot;  // a residual without rows
+            step_d[t] = 3'd0;
+            for (int q = 0; q < K; q++) rdy_d[t*K + q] = 4'd1;
+          end
+          EQInit: begin
+            ph_d[t] = (rem_q[t] == 64'd0) ? EQTree : EQDot;
+            if (rem_q[t] == 64'd0) qread_d[t] = 1'b1;  // no row of column k + 1 to read
+            step_d[t] = 3'd0;
+            for (int q = 0; q < K; q++) rdy_d[bq + q] = 4'd1;
+          end
+          EDot, EQDot: begin
+            if (rkind[t] == RdSum) rdy_d[t*K + 32'(part[t])] = ReadyDot;
+            if (rkind[t] == RdQ) rdy_d[bq + 32'(part[t])] = ReadyDot;
+            rem_d[t] = rem_q[t] & ~(64'd1 << row[t]);
+            if (rem_d[t] == 64'd0) begin
               step_d[t] = 3'd0;
-              for (int q = 0; q < K; q++) rdy_d[t*K + q] = 4'd1;
+              ph_d[t]   = (ph_q[t] == EQDot) ? EQTree : copy_q[t] ? EWaitG : ETree;
+              if (ph_q[t] == EQDot) qread_d[t] = 1'b1;
             end
-            EQInit: begin
-              ph_d[t] = (rem_q[t] == 64'd0) ? EQTree : EQDot;
-              if (rem_q[t] == 64'd0) qread_d[t] = 1'b1;  // no row of column k + 1 to read
-              step_d[t] = 3'd0;
-              for (int q = 0; q < K; q++) rdy_d[bq + q] = 4'd1;
-            end
-            EDot, EQDot: begin
-              if (rkind[t] == RdSum) rdy_d[t*K + 32'(part[t])] = ReadyDot;
-              if (rkind[t] == RdQ) rdy_d[bq + 32'(part[t])] = ReadyDot;
-              rem_d[t] = rem_q[t] & ~(64'd1 << row[t]);
-              if (rem_d[t] == 64'd0) begin
-                step_d[t] = 3'd0;
-                ph_d[t]   = (ph_q[t] == EQDot) ? EQTree : copy_q[t] ? EWaitG : ETree;
-                if (ph_q[t] == EQDot) qread_d[t] = 1'b1;
-              end
-            end
-            ETree, EQTree: begin
-              if (ph_q[t] == ETree) rdy_d[t*K + 32'(qa[t])] = ReadyTree;
-              else rdy_d[bq + 32'(qa[t])] = ReadyTree;
-              step_d[t] = step_q[t] + 3'd1;
-              if (step_q[t] == 3'(K - 2)) ph_d[t] = (ph_q[t] == ETree) ? EWaitS : EQWaitS;
-            end
-            default: ;
-          endcase
-        end
+          end
+          ETree, EQTree: begin
+            if (ph_q[t] == ETree) rdy_d[t*K + 32'(qa[t])] = ReadyTree;
+            else rdy_d[bq + 32'(qa[t])] = ReadyTree;
+            step_d[t] = step_q[t] + 3'd1;
+            if (step_q[t] == 3'(K - 2)) ph_d[t] = (ph_q[t] == ETree) ? EWaitS : EQWaitS;
+          end
+          default: ;
+        endcase
       end
       // s is in partial 0 one cycle after a decision could read it (the read is direct).
       if (ph_q[t] == EWaitS && rdy_q[t*K] == 4'd0) ph_d[t] = ECheck;
@@ -550,27 +514,37 @@ module fga_qr_evaluate #(
       end
       if (sqrt_go && sqrt_who == TBits'(t)) sc_d[t] = ESqrtWait;
       if (sqrt_out && sqrt_tag == TBits'(t)) sc_d[t] = EV0;
-      if (res_hit[t][IdP]) sc_d[t] = EQ;
-      if (res_hit[t][IdQ]) sc_d[t] = EDiv;
+      // EV0: x_0 * alpha and v_0 = x_0 - alpha issue on the scalar multiply and add, in
+      // one cycle when both are free; then s - x_0 * alpha once the product is back.
+      if (sc_q[t] == EV0) begin
+        p_sent_d[t]  = p_sent_q[t] || (smul_go && smul_who == TBits'(t));
+        v0_sent_d[t] = v0_sent_q[t] || (sadd_go && sadd_who == TBits'(t));
+        if (p_sent_d[t] && v0_sent_d[t]) sc_d[t] = (p_have_q[t] || p_hit[t]) ? EQ : EWaitP;
+      end
+      if (p_hit[t]) p_have_d[t] = 1'b1;
+      if (sc_q[t] == EWaitP && (p_have_q[t] || p_hit[t])) sc_d[t] = EQ;
+      if (sc_q[t] == EQ && sadd_go && sadd_who == TBits'(t)) sc_d[t] = EWaitQ;
+      if (q_hit[t]) sc_d[t] = EDiv;
       if (div_go && div_who == TBits'(t)) sc_d[t] = EDivWait;
       if (div_out && div_tag == TBits'(t)) sc_d[t] = EPub;
       if (pub_go && pub_who == TBits'(t)) sc_d[t] = EIdle;
-      if (res_hit[t][IdV0]) v0_pend_d[t] = 1'b1;
+      if (v0_hit[t]) v0_pend_d[t] = 1'b1;
       if (iss_valid_q[t % ELanes] && iss_rd_q[t % ELanes] && iss_t_q[t % ELanes] == TBits'(t) &&
           iss_kind_q[t % ELanes] != RdQ && iss_row_q[t % ELanes] == k_q[t])
         x0_have_d[t] = 1'b1;
       if (start_i && ctx_i == TBits'(t)) begin
-        logic dd;
-        dd           = Downdate && !residual_i && qv_q[t] && q_nk_q[t] == k_i && k_i != 6'd0;
         ph_d[t]      = EInit;
         sc_d[t]      = EIdle;
-        rem_d[t]     = dd ? (rows_i | (64'd1 << (k_i - 6'd1))) : rows_i;
+        rem_d[t]     = start_dd[t] ? (rows_i | (64'd1 << (k_i - 6'd1))) : rows_i;
         v0_pend_d[t] = 1'b0;
         v0_in_d[t]   = 1'b0;
+        p_sent_d[t]  = 1'b0;
+        v0_sent_d[t] = 1'b0;
+        p_have_d[t]  = 1'b0;
         x0_have_d[t] = 1'b0;
         ann_done_d[t] = 1'b0;
-        dd_d[t]      = dd;
-        copy_d[t]    = dd;
+        dd_d[t]      = start_dd[t];
+        copy_d[t]    = start_dd[t];
         keep_d[t]    = 1'b0;
         rej_d[t]     = 1'b0;
         qv_d[t]      = 1'b0;
@@ -590,10 +564,12 @@ module fga_qr_evaluate #(
       for (int i = 0; i < 2 * Threads * K; i++) rdy_q[i] <= '0;
       for (int l = 0; l < ELanes; l++) begin
         addhist_q[l] <= '0;
-        reshist_q[l] <= '0;
         iss_op_q[l]  <= fga_pkg::LaneNop;
       end
       v0_pend_q   <= '0;
+      p_sent_q    <= '0;
+      v0_sent_q   <= '0;
+      p_have_q    <= '0;
       v0_in_q     <= '0;
       x0_have_q   <= '0;
       ann_done_q  <= '0;
@@ -614,10 +590,12 @@ module fga_qr_evaluate #(
       for (int i = 0; i < 2 * Threads * K; i++) rdy_q[i] <= rdy_d[i];
       for (int l = 0; l < ELanes; l++) begin
         addhist_q[l] <= addhist_d[l];
-        reshist_q[l] <= reshist_d[l];
         iss_op_q[l]  <= op[who[l]];
       end
       v0_pend_q   <= v0_pend_d;
+      p_sent_q    <= p_sent_d;
+      v0_sent_q   <= v0_sent_d;
+      p_have_q    <= p_have_d;
       v0_in_q     <= v0_in_d;
       x0_have_q   <= x0_have_d;
       ann_done_q  <= ann_done_d;
@@ -645,14 +623,9 @@ module fga_qr_evaluate #(
       iss_q_q[l]    <= (op[who[l]] == fga_pkg::LaneTree) ? qa[who[l]] : part[who[l]];
       iss_qa_q[l]   <= qa[who[l]];
       iss_qb_q[l]   <= qb[who[l]];
-      iss_a_q[l]    <= opa[who[l]];
-      iss_b_q[l]    <= opb[who[l]];
-      iss_id_q[l]   <= rid[who[l]];
     end
     for (int t = 0; t < Threads; t++) begin
       if (start_i && ctx_i == TBits'(t)) begin
-        logic dd;
-        dd = Downdate && !residual_i && qv_q[t] && q_nk_q[t] == k_i && k_i != 6'd0;
         residual_q[t]   <= residual_i;
         k_q[t]          <= k_i;
         col_q[t]        <= col_i;
@@ -662,32 +635,32 @@ module fga_qr_evaluate #(
         q_cur_q[t]      <= q_next_q[t];
         qneed_q[t]      <= Downdate && !residual_i && k_i + 6'd1 < nelim_i;
         // The flags of the q this pivot down-dates with are the block's from now on.
-        unit_flags_q[t] <= dd ? q_flags_q[t] : '0;
+        unit_flags_q[t] <= start_dd[t] ? q_flags_q[t] : '0;
       end
       if (iss_valid_q[t % ELanes] && iss_rd_q[t % ELanes] && iss_kind_q[t % ELanes] != RdQ &&
           iss_t_q[t % ELanes] == TBits'(t) && iss_row_q[t % ELanes] == k_q[t])
         x0_q[t] <= x[t % ELanes];
       if (ph_q[t] == ECheck) sum_q[t] <= acc0[t*32 +: 32];
-      if (g_hit[t]) begin
-        unit_flags_q[t] <= unit_flags_q[t] | g_flags[t % ELanes];
-        if (g_keep[t % ELanes]) sum_q[t] <= g_d[t % ELanes];
-      end
+      if (g_hit[t] && g_keep[t % ELanes]) sum_q[t] <= g_d[t % ELanes];
       if (ph_q[t] == EQLatch) begin
         q_next_q[t]  <= acc0_q[t*32 +: 32];
         q_nk_q[t]    <= k_q[t] + 6'd1;
         q_flags_q[t] <= thr_qflags[t*5 +: 5];
       end
-      if (sqrt_out && sqrt_tag == TBits'(t)) begin
-        root_q[t]       <= sqrt_result;
-        unit_flags_q[t] <= unit_flags_q[t] | sqrt_status;
-      end
-      if (res_hit[t][IdV0]) v0_q[t] <= lane_res[(t % ELanes)*32 +: 32];
-      if (res_hit[t][IdP]) p_q[t] <= lane_res[(t % ELanes)*32 +: 32];
-      if (res_hit[t][IdQ]) q_q[t] <= lane_res[(t % ELanes)*32 +: 32];
-      if (div_out && div_tag == TBits'(t)) begin
-        beta_q[t]       <= div_result;
-        unit_flags_q[t] <= unit_flags_q[t] | div_status;
-      end
+      if (sqrt_out && sqrt_tag == TBits'(t)) root_q[t] <= sqrt_result;
+      if (v0_hit[t]) v0_q[t] <= sadd_result;
+      if (p_hit[t]) p_q[t] <= smul_result;
+      if (q_hit[t]) q_q[t] <= sadd_result;
+      if (div_out && div_tag == TBits'(t)) beta_q[t] <= div_result;
+      // The flags of the down-date pipe, the square root, the scalar multiply and add and
+      // the divide, whichever of them come back this cycle (two may).
+      if (!(start_i && ctx_i == TBits'(t)))
+        unit_flags_q[t] <= unit_flags_q[t] |
+            (g_hit[t] ? g_flags[t % ELanes] : 5'd0) |
+            ((sqrt_out && sqrt_tag == TBits'(t)) ? sqrt_status : 5'd0) |
+            (p_hit[t] ? smul_status : 5'd0) |
+            ((v0_hit[t] || q_hit[t]) ? sadd_status : 5'd0) |
+            ((div_out && div_tag == TBits'(t)) ? div_status : 5'd0);
     end
   end
 
@@ -718,27 +691,20 @@ module fga_qr_evaluate #(
     assign bank = LBBits'(32'(iss_t_q[l]) / ELanes + (iss_bq_q[l] ? TpL : 0));
 
     fga_qr_lane #(
-      .ResIdWidth(TBits + 2),
       .Banks     (Banks)
     ) u_lane (
       .clk_i      (clk_i),
       .rst_ni     (rst_ni),
       .op_valid_i (iss_valid_q[l]),
       .op_i       (iss_op_q[l]),
-      .a_i        (iss_rd_q[l] ? x[l] : iss_a_q[l]),
-      .b_i        (iss_rd_q[l] ? x[l] : iss_b_q[l]),
+      .a_i        (x[l]),
+      .b_i        (x[l]),
       .present_i  (1'b1),
-      .sub_i      (1'b1),
-      .to_t_i     (1'b0),
       .q_i        (iss_q_q[l]),
       .qa_i       (iss_qa_q[l]),
       .qb_i       (iss_qb_q[l]),
       .row_i      (iss_row_q[l]),
-      .res_id_i   ({iss_t_q[l], iss_id_q[l]}),
       .bank_i     (bank),
-      .res_valid_o(lane_res_valid[l]),
-      .res_id_o   (lane_res_id[l*(TBits+2) +: TBits+2]),
-      .res_o      (lane_res[l*32 +: 32]),
       .wr_valid_o (unused_wr_valid),
       .wr_bank_o  (unused_wr_bank),
       .wr_row_o   (unused_wr_row),
@@ -844,6 +810,39 @@ module fga_qr_evaluate #(
     .result_o   (div_result),
     .status_o   (div_status),
     .tag_o      (div_tag)
+  );
+
+  // The scalar path's multiply (x_0 * alpha) and add (v_0 = x_0 - alpha, then
+  // s - x_0 * alpha), one thread a cycle each, beside the lanes: the scalar path never
+  // waits for a lane's adder slot.
+  logic sadd_is_q;  // the scalar add issued is s - x_0 * alpha
+  assign sadd_is_q = sc_q[sadd_who] == EQ;
+  fga_fp_mul #(.Depth(fga_pkg::QR_MUL_LAT), .TagWidth(TBits)) u_smul (
+    .clk_i      (clk_i),
+    .rst_ni     (rst_ni),
+    .en_i       (1'b1),
+    .in_valid_i (smul_go),
+    .a_i        (x0_q[smul_who]),
+    .b_i        (alpha[smul_who]),
+    .tag_i      (smul_who),
+    .out_valid_o(smul_out),
+    .result_o   (smul_result),
+    .status_o   (smul_status),
+    .tag_o      (smul_tag)
+  );
+  fga_fp_add #(.Depth(fga_pkg::QR_ADD_LAT), .TagWidth(TBits + 1)) u_sadd (
+    .clk_i      (clk_i),
+    .rst_ni     (rst_ni),
+    .en_i       (1'b1),
+    .in_valid_i (sadd_go),
+    .a_i        (sadd_is_q ? sum_q[sadd_who] : x0_q[sadd_who]),
+    .b_i        (sadd_is_q ? p_q[sadd_who] : alpha[sadd_who]),
+    .sub_i      (1'b1),
+    .tag_i      ({sadd_who, sadd_is_q}),
+    .out_valid_o(sadd_out),
+    .result_o   (sadd_result),
+    .status_o   (sadd_status),
+    .tag_o      (sadd_tag)
   );
 
   // ---------------------------------------------------------------------------

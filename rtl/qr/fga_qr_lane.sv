@@ -12,8 +12,7 @@
 //   LaneDot   partial[q] := partial[q] + (present ? a * b : -0)      (multiply, then add)
 //   (an add reads a partial in the cycle its previous add lands: forwarded from the adder)
 //   LaneTree  partial[dst] := partial[qa] + partial[qb]
-//   LaneMul   result := a * b (to_t: also the lane's scale t := result)
-//   LaneAdd   result := a + b, or a - b with sub
+//   LaneMul   the bank's scale t := a * b
 //   LaneUpd   write row: b - t * a                                   (multiply, then subtract)
 //
 // An absent partial or term enters the add as -0. x + (-0) is exactly x for every x
@@ -21,7 +20,6 @@
 // adds and still follows the "absent passes through" rule of docs/arithmetic-order.md.
 // The flags of a multiply whose term is absent are dropped: the model never forms it.
 module fga_qr_lane #(
-  parameter int unsigned ResIdWidth = 2,
   parameter int unsigned Banks      = 2,  // partial banks: jobs or threads the owner holds
   // Derived; leave at its default.
   parameter int unsigned BankBits   = (Banks > 1) ? $clog2(Banks) : 1,
@@ -34,17 +32,11 @@ module fga_qr_lane #(
   input  logic [31:0]           a_i,
   input  logic [31:0]           b_i,
   input  logic                  present_i,  // LaneDot: the term exists
-  input  logic                  sub_i,      // LaneAdd: a - b
-  input  logic                  to_t_i,     // LaneMul: load the scale t with the result
   input  logic [KBits-1:0]      q_i,        // LaneDot: partial; LaneTree: destination
   input  logic [KBits-1:0]      qa_i,       // LaneTree sources
   input  logic [KBits-1:0]      qb_i,
   input  logic [5:0]            row_i,      // LaneUpd: row written
-  input  logic [ResIdWidth-1:0] res_id_i,   // LaneMul, LaneAdd: returned with the result
   input  logic [BankBits-1:0]   bank_i,     // partials, scale and flags used
-  output logic                  res_valid_o,
-  output logic [ResIdWidth-1:0] res_id_o,
-  output logic [31:0]           res_o,
   output logic                  wr_valid_o,
   output logic [BankBits-1:0]   wr_bank_o,
   output logic [5:0]            wr_row_o,
@@ -54,13 +46,13 @@ module fga_qr_lane #(
   output logic                  idle_o      // no operation in flight
 );
 
-  localparam int unsigned MulTagW = 2 + KBits + 1 + 1 + BankBits + 6 + 32 + ResIdWidth;
-  localparam int unsigned AddTagW = 2 + BankBits + KBits + 6 + ResIdWidth;
+  localparam int unsigned MulTagW = 2 + KBits + 1 + BankBits + 6 + 32;
+  localparam int unsigned AddTagW = 2 + BankBits + KBits + 6;
 
   // What a product is for, and what a sum is for.
-  localparam logic [1:0] KindAcc = 2'd0;  // into a partial
-  localparam logic [1:0] KindRes = 2'd1;  // to res_o
-  localparam logic [1:0] KindUpd = 2'd2;  // to wr_*
+  localparam logic [1:0] KindAcc   = 2'd0;  // into a partial
+  localparam logic [1:0] KindScale = 2'd1;  // into the bank's scale
+  localparam logic [1:0] KindUpd   = 2'd2;  // to wr_*
 
   logic [31:0]        acc_q [2**BankBits*fga_pkg::QR_K];  // {bank, partial}
   logic [31:0]        t_q [2**BankBits];
@@ -74,11 +66,9 @@ module fga_qr_lane #(
     logic [1:0]            kind;
     logic [KBits-1:0]      q;
     logic                  present;
-    logic                  to_t;
     logic [BankBits-1:0]   bank;
     logic [5:0]            row;
     logic [31:0]           y;    // LaneUpd: the old value, subtracted from after the multiply
-    logic [ResIdWidth-1:0] res_id;
   } mul_tag_t;
 
   logic        mul_in_valid, mul_out_valid;
@@ -92,14 +82,12 @@ module fga_qr_lane #(
     mul_a              = (op_i == fga_pkg::LaneUpd) ? t_q[bank_i] : a_i;
     mul_b              = (op_i == fga_pkg::LaneUpd) ? a_i : b_i;
     mul_tag_in.kind    = (op_i == fga_pkg::LaneDot) ? KindAcc :
-                         (op_i == fga_pkg::LaneUpd) ? KindUpd : KindRes;
+                         (op_i == fga_pkg::LaneUpd) ? KindUpd : KindScale;
     mul_tag_in.q       = q_i;
     mul_tag_in.present = present_i || op_i != fga_pkg::LaneDot;
-    mul_tag_in.to_t    = to_t_i;
     mul_tag_in.bank    = bank_i;
     mul_tag_in.row     = row_i;
     mul_tag_in.y       = b_i;
-    mul_tag_in.res_id  = res_id_i;
   end
 
   fga_fp_mul #(
@@ -120,14 +108,13 @@ module fga_qr_lane #(
   );
 
   // ---------------------------------------------------------------------------
-  // Add: fed by the multiply (LaneDot, LaneUpd) or directly (LaneTree, LaneAdd)
+  // Add: fed by the multiply (LaneDot, LaneUpd) or directly (LaneTree)
   // ---------------------------------------------------------------------------
   typedef struct packed {
     logic [1:0]            kind;
     logic [BankBits-1:0]   bank;
     logic [KBits-1:0]      dst;
     logic [5:0]            row;
-    logic [ResIdWidth-1:0] res_id;
   } add_tag_t;
 
   logic        direct_add, from_mul;
@@ -146,11 +133,10 @@ module fga_qr_lane #(
   assign fwd_q     = add_tag_out.dst;
 
   always_comb begin
-    direct_add = op_valid_i && (op_i == fga_pkg::LaneTree || op_i == fga_pkg::LaneAdd);
-    from_mul   = mul_out_valid && mul_tag_out.kind != KindRes;
+    direct_add = op_valid_i && op_i == fga_pkg::LaneTree;
+    from_mul   = mul_out_valid && mul_tag_out.kind != KindScale;
     add_in_valid = direct_add || from_mul;
     add_tag_in.row    = mul_tag_out.row;
-    add_tag_in.res_id = res_id_i;
     if (from_mul) begin
       add_tag_in.kind = mul_tag_out.kind;
       add_tag_in.bank = mul_tag_out.bank;
@@ -165,7 +151,8 @@ module fga_qr_lane #(
         add_b   = mul_tag_out.present ? mul_result : fga_pkg::FP_NEG_ZERO;
         add_sub = 1'b0;
       end
-    end else if (op_i == fga_pkg::LaneTree) begin
+    end else begin
+      // LaneTree
       add_tag_in.kind = KindAcc;
       add_tag_in.bank = bank_i;
       add_tag_in.dst  = q_i;
@@ -174,13 +161,6 @@ module fga_qr_lane #(
       add_b           = (fwd_valid && fwd_bank == bank_i && fwd_q == qb_i) ?
                         add_result : acc_q[{bank_i, qb_i}];
       add_sub         = 1'b0;
-    end else begin
-      add_tag_in.kind = KindRes;
-      add_tag_in.bank = bank_i;
-      add_tag_in.dst  = q_i;
-      add_a           = a_i;
-      add_b           = b_i;
-      add_sub         = sub_i;
     end
   end
 
@@ -205,13 +185,8 @@ module fga_qr_lane #(
   // ---------------------------------------------------------------------------
   // Results, partials, flags
   // ---------------------------------------------------------------------------
-  logic mul_res, add_res;
-  assign mul_res = mul_out_valid && mul_tag_out.kind == KindRes;
-  assign add_res = add_out_valid && add_tag_out.kind == KindRes;
-
-  assign res_valid_o = mul_res || add_res;
-  assign res_id_o    = add_res ? add_tag_out.res_id : mul_tag_out.res_id;
-  assign res_o       = add_res ? add_result : mul_result;
+  logic mul_scale;
+  assign mul_scale = mul_out_valid && mul_tag_out.kind == KindScale;
   assign wr_valid_o  = add_out_valid && add_tag_out.kind == KindUpd;
   assign wr_bank_o   = add_tag_out.bank;
   assign wr_row_o    = add_tag_out.row;
@@ -233,7 +208,7 @@ module fga_qr_lane #(
     end
     // An operation enters at the multiply or the add and leaves at res, wr or a partial.
     inflight_d = inflight_q + {4'd0, mul_in_valid || direct_add}
-                            - {4'd0, mul_res} - {4'd0, add_out_valid};
+                            - {4'd0, mul_scale} - {4'd0, add_out_valid};
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -253,13 +228,12 @@ module fga_qr_lane #(
     end
     if (add_out_valid && add_tag_out.kind == KindAcc)
       acc_q[{add_tag_out.bank, add_tag_out.dst}] <= add_result;
-    if (mul_res && mul_tag_out.to_t) t_q[mul_tag_out.bank] <= mul_result;
+    if (mul_scale) t_q[mul_tag_out.bank] <= mul_result;
   end
 
 `ifndef YOSYS
-  // The owners keep the two ways into the add, and the two ways out to res, apart.
+  // The owners keep the two ways into the add apart.
   assert property (@(posedge clk_i) disable iff (!rst_ni) !(direct_add && from_mul));
-  assert property (@(posedge clk_i) disable iff (!rst_ni) !(mul_res && add_res));
   assert property (@(posedge clk_i) disable iff (!rst_ni)
                    !(op_valid_i && op_i == fga_pkg::LaneInit && add_out_valid &&
                      add_tag_out.kind == KindAcc && add_tag_out.bank == bank_i));

@@ -356,9 +356,6 @@ module fga_qr_update #(
     logic               present;
     logic [31:0]        y, acc0;
     logic [63:0]        acc0_banks;
-    logic               unused_res_valid;
-    logic [1:0]         unused_res_id;
-    logic [31:0]        unused_res;
     assign col  = iss_lane_col[l*LocBits +: LocBits];
     assign acc0 = acc0_banks[iss_t_q*32 +: 32];
     // A structural zero reads as +0, whatever the bank holds there.
@@ -373,17 +370,11 @@ module fga_qr_update #(
       .a_i        ((iss_op_q == fga_pkg::LaneMul) ? iss_beta : v_data_i),
       .b_i        ((iss_op_q == fga_pkg::LaneMul) ? acc0 : y),
       .present_i  (present),
-      .sub_i      (1'b0),
-      .to_t_i     (1'b1),
       .q_i        (iss_q_q),
       .qa_i       (iss_qa_q),
       .qb_i       (iss_qb_q),
       .row_i      (iss_row_q),
-      .res_id_i   (2'd0),
       .bank_i     (iss_t_q),
-      .res_valid_o(unused_res_valid),
-      .res_id_o   (unused_res_id),
-      .res_o      (unused_res),
       .wr_valid_o (lane_wr_valid[l]),
       .wr_bank_o  (lane_wr_bank[l]),
       .wr_row_o   (lane_wr_row[l*6 +: 6]),
