@@ -12,7 +12,7 @@
 //   LaneDot   partial[q] := partial[q] + (present ? a * b : -0)      (multiply, then add)
 //   (an add reads a partial in the cycle its previous add lands: forwarded from the adder)
 //   LaneTree  partial[dst] := partial[qa] + partial[qb]
-//   LaneMul   the bank's scale t := a * b
+//   LaneMul   the bank's scale t := a * partial[0]   (its reduction; forwarded as it lands)
 //   LaneUpd   write row: b - t * a                                   (multiply, then subtract)
 //
 // An absent partial or term enters the add as -0. x + (-0) is exactly x for every x
@@ -59,6 +59,29 @@ module fga_qr_lane #(
   logic [Banks*5-1:0] flags_q, flags_d;
   logic [4:0]  inflight_q, inflight_d;
 
+  // The add's result and tag (its datapath below), and the partial it lands this cycle:
+  // that partial goes to an add or the scale that reads it in the same cycle (the bank
+  // write is at the end of the cycle).
+  typedef struct packed {
+    logic [1:0]            kind;
+    logic [BankBits-1:0]   bank;
+    logic [KBits-1:0]      dst;
+    logic [5:0]            row;
+  } add_tag_t;
+
+  logic        direct_add, from_mul;
+  logic        add_in_valid, add_sub, add_out_valid;
+  logic [31:0] add_a, add_b, add_result;
+  add_tag_t    add_tag_in, add_tag_out;
+  fga_pkg::fp_status_t add_status;
+
+  logic                fwd_valid;
+  logic [BankBits-1:0] fwd_bank;
+  logic [KBits-1:0]    fwd_q;
+  assign fwd_valid = add_out_valid && add_tag_out.kind == KindAcc;
+  assign fwd_bank  = add_tag_out.bank;
+  assign fwd_q     = add_tag_out.dst;
+
   // ---------------------------------------------------------------------------
   // Multiply
   // ---------------------------------------------------------------------------
@@ -80,7 +103,11 @@ module fga_qr_lane #(
     mul_in_valid       = op_valid_i && (op_i == fga_pkg::LaneDot || op_i == fga_pkg::LaneMul ||
                                         op_i == fga_pkg::LaneUpd);
     mul_a              = (op_i == fga_pkg::LaneUpd) ? t_q[bank_i] : a_i;
-    mul_b              = (op_i == fga_pkg::LaneUpd) ? a_i : b_i;
+    // LaneMul: partial 0 of the bank (the reduction), forwarded in the cycle it lands.
+    mul_b              = (op_i == fga_pkg::LaneUpd) ? a_i :
+                         (op_i != fga_pkg::LaneMul) ? b_i :
+                         (fwd_valid && fwd_bank == bank_i && fwd_q == KBits'(0)) ? add_result :
+                         acc_q[{bank_i, KBits'(0)}];
     mul_tag_in.kind    = (op_i == fga_pkg::LaneDot) ? KindAcc :
                          (op_i == fga_pkg::LaneUpd) ? KindUpd : KindScale;
     mul_tag_in.q       = q_i;
@@ -110,28 +137,6 @@ module fga_qr_lane #(
   // ---------------------------------------------------------------------------
   // Add: fed by the multiply (LaneDot, LaneUpd) or directly (LaneTree)
   // ---------------------------------------------------------------------------
-  typedef struct packed {
-    logic [1:0]            kind;
-    logic [BankBits-1:0]   bank;
-    logic [KBits-1:0]      dst;
-    logic [5:0]            row;
-  } add_tag_t;
-
-  logic        direct_add, from_mul;
-  logic        add_in_valid, add_sub, add_out_valid;
-  logic [31:0] add_a, add_b, add_result;
-  add_tag_t    add_tag_in, add_tag_out;
-  fga_pkg::fp_status_t add_status;
-
-  // A partial whose add lands this cycle goes to an add that reads it in the same cycle
-  // (the bank write is at the end of the cycle).
-  logic                fwd_valid;
-  logic [BankBits-1:0] fwd_bank;
-  logic [KBits-1:0]    fwd_q;
-  assign fwd_valid = add_out_valid && add_tag_out.kind == KindAcc;
-  assign fwd_bank  = add_tag_out.bank;
-  assign fwd_q     = add_tag_out.dst;
-
   always_comb begin
     direct_add = op_valid_i && op_i == fga_pkg::LaneTree;
     from_mul   = mul_out_valid && mul_tag_out.kind != KindScale;

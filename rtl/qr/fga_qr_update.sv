@@ -82,9 +82,9 @@ module fga_qr_update #(
   // v = M + A; at the adder input, M cycles after the lane input, a D-phase term may follow
   // at v <= M + 1 (the lane forwards a partial to an add in the cycle it lands, so with
   // K = A partials a row issues every cycle). A tree add lands at X + 1 + A: v = A; a tree
-  // add, which enters the adder at once, may go at v <= 1 on its operands. The scale reads
-  // its partial from the bank (v = 0) and lands at X + 1 + M: v = M. The last bank write
-  // lands at the end of X + 1 + M + A.
+  // add, which enters the adder at once, may go at v <= 1 on its operands; so may the
+  // scale (the lane forwards partial 0 to its multiply), which lands at X + 1 + M: v = M.
+  // The last bank write lands at the end of X + 1 + M + A.
   localparam logic [3:0] ReadyDot  = 4'(fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT);
   localparam logic [3:0] ReadyTree = 4'(fga_pkg::QR_ADD_LAT);
   localparam logic [3:0] ReadyMul  = 4'(fga_pkg::QR_MUL_LAT);
@@ -180,7 +180,7 @@ module fga_qr_update #(
           op[t]  = fga_pkg::LaneMul;
           // (Down-dating: the job holding column k + 1 writes it only after the Evaluate
           // unit has read it for q_{k+1}.)
-          can[t] = rdy_q[{t[0], KBits'(0)}] == 4'd0 && slot_pub_i[{ctx_q[t], slot_q[t]}] &&
+          can[t] = rdy_q[{t[0], KBits'(0)}] <= 4'd1 && slot_pub_i[{ctx_q[t], slot_q[t]}] &&
                    !(pivot_q[t] && slot_hold_i[{ctx_q[t], slot_q[t]}]);
         end
         TUpd: begin
@@ -354,10 +354,9 @@ module fga_qr_update #(
   for (genvar l = 0; l < Lanes; l++) begin : g_lane
     logic [LocBits-1:0] col;
     logic               present;
-    logic [31:0]        y, acc0;
-    logic [63:0]        acc0_banks;
+    logic [31:0]        y;
+    logic [63:0]        unused_acc0;  // the scale reads partial 0 inside the lane
     assign col  = iss_lane_col[l*LocBits +: LocBits];
-    assign acc0 = acc0_banks[iss_t_q*32 +: 32];
     // A structural zero reads as +0, whatever the bank holds there.
     assign present = rd_present_i[col];
     assign y       = present ? rd_data_i[col*32 +: 32] : fga_pkg::FP_POS_ZERO;
@@ -368,7 +367,7 @@ module fga_qr_update #(
       .op_valid_i (iss_valid_q && iss_lane_en[l]),
       .op_i       (iss_op_q),
       .a_i        ((iss_op_q == fga_pkg::LaneMul) ? iss_beta : v_data_i),
-      .b_i        ((iss_op_q == fga_pkg::LaneMul) ? acc0 : y),
+      .b_i        (y),
       .present_i  (present),
       .q_i        (iss_q_q),
       .qa_i       (iss_qa_q),
@@ -379,7 +378,7 @@ module fga_qr_update #(
       .wr_bank_o  (lane_wr_bank[l]),
       .wr_row_o   (lane_wr_row[l*6 +: 6]),
       .wr_data_o  (lane_wr_data[l*32 +: 32]),
-      .acc0_o     (acc0_banks),
+      .acc0_o     (unused_acc0),
       .flags_o    (lane_flags[l*10 +: 10]),
       .idle_o     (lane_idle[l])
     );
