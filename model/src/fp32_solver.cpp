@@ -389,16 +389,25 @@ float residualSumsqCore(const float* block, const std::uint8_t* nz, int rows, in
 // Back substitution of one conditional (row-major R, T), order of
 // docs/arithmetic-order.md; returns status bits.
 // Every term is a multiply, then a subtraction from acc, in the order the deltas appear:
-// delta_{j+1} from c = 14 down to 0 (T part), then delta_j from c = 14 down to k + 1;
-// then delta_k = acc * (1 / R_kk) (the reciprocal is formed ahead, off the column chain).
+// delta_{j+1} from c = 14 down to 0 (T part), then delta_j from c = 14 down to k + 2; the
+// last term, column k + 1's, is g_{k+1} * acc_{k+1} with g_{k+1} = R_{k,k+1} * (1 / R_{k+1,k+1})
+// formed ahead (R_{k,k+1} * delta_{k+1} = +-0 when R_{k+1,k+1} is +-0); then
+// delta_k = acc * (1 / R_kk) (the reciprocal is formed ahead, off the column chain).
 __attribute__((noinline)) std::uint32_t backSubstituteCore(const Fp32Conditional& c, const float* other,
                                                             float* delta) {
   std::uint32_t status = 0;
+  float accAbove = 0.0f;  // acc_{k+1}, complete
   for (int k = kN - 1; k >= 0; --k) {
     float acc = c.d[k];
     if (other)
       for (int col = kN - 1; col >= 0; --col) acc = sub(acc, mul(c.T[k * kN + col], other[col]));
-    for (int col = kN - 1; col > k; --col) acc = sub(acc, mul(c.R[k * kN + col], delta[col]));
+    for (int col = kN - 1; col > k + 1; --col) acc = sub(acc, mul(c.R[k * kN + col], delta[col]));
+    if (k + 1 < kN) {
+      const float below = c.R[(k + 1) * kN + k + 1];
+      const float rkc = c.R[k * kN + k + 1];
+      acc = isZero(below) ? sub(acc, mul(rkc, delta[k + 1]))
+                          : sub(acc, mul(mul(rkc, dvd(1.0f, below)), accAbove));
+    }
     const float diag = c.R[k * kN + k];
     if (isZero(diag)) {
       status |= kFp32ZeroDiagonal;
@@ -406,6 +415,7 @@ __attribute__((noinline)) std::uint32_t backSubstituteCore(const Fp32Conditional
     } else {
       delta[k] = mul(acc, dvd(1.0f, diag));
     }
+    accAbove = acc;
   }
   return status;
 }

@@ -540,21 +540,22 @@ TEST(Fp32Chain, HashIsFixed) {
   // Output hash of the fixed problem; the -O0 and -O2 builds of model/test_fp32_hash
   // print the same (CTest fp32_hash_O0_vs_O2). A change here means the operation
   // order changed: update docs/arithmetic-order.md and the RTL in the same commit
-  // (last: delta_k = acc * (1 / R_kk) in back substitution).
+  // (last: back substitution's g term, column k + 1's term of row k as
+  // (R_{k,k+1} * (1 / R_{k+1,k+1})) * acc_{k+1}).
   const LinearWindow w = makeHashProblem();
   Fp32Order k1, k4, k8;
   k1.reduction_width = 1;
   k4.reduction_width = 4;
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k1)), 0xdc3a1b7ca3f069a0ULL);
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k4)), 0xdef744198f582e77ULL);
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k8)), 0x0bef50e72c721d95ULL);
-  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k1)), 0xafc038d6b36217b6ULL);
-  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k8)), 0x1c2e3afb63eb9e78ULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k1)), 0xefeefdcc2216fb6aULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k4)), 0x477042e9fe7aa0b8ULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, k8)), 0xbfe3f7334fa35f19ULL);
+  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k1)), 0xbb2b1cf5b43660ccULL);
+  EXPECT_EQ(hashFp32Solution(solveChainParallelFp32(w, k8)), 0xdde15da863ecc44aULL);
   // The structural-zero mode gives the same words on this problem (no zero whose
   // sign depends on the mode arises).
   Fp32Order skip;
   skip.skip_structural_zeros = true;
-  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, skip)), 0x0bef50e72c721d95ULL);
+  EXPECT_EQ(hashFp32Solution(solveChainFp32(w, skip)), 0xbfe3f7334fa35f19ULL);
   EXPECT_EQ(solveChainFp32(w).status, 0u);
 }
 

@@ -1,39 +1,48 @@
 // fga_bsub: back substitution over a chain of conditionals (docs/arithmetic-order.md,
-// "Back substitution"), keyframe j = N-1 down to 0, on two read ports of the Bayes-net
-// memory, two multiply-subtract pipes, a multiply for the deltas and a divide for the
-// reciprocals of the diagonals.
+// "Back substitution"), keyframe j = N-1 down to 0, on three read ports of the Bayes-net
+// memory, four multiply-subtract pipes, a multiply for the deltas and the g factors and a
+// divide for the reciprocals of the diagonals.
 //
 // Every term is one operation: a word read from the Bayes-net memory (T_kc or R_kc), a
 // multiply by the delta it belongs to, a subtraction from acc_k. The deltas form one
 // stream, delta_{N-1,14} ... delta_{N-1,0}, delta_{N-2,14} ... delta_{0,0}; each new delta
 // is subtracted from every accumulator that uses it, in the order the stream gives:
-//   reciprocals  keyframe j's 1 / R_cc, c = 14 down to 0: the divisors read on port A
-//              when the R program leaves it free (keyframe N-1's at the start, keyframe
-//              j-1's while keyframe j is swept), one divide a cycle, into a bank per
-//              keyframe parity. A zero diagonal goes through the divide too, its result and
-//              flags dropped.
+//   reciprocals  keyframe j's 1 / R_cc and g_c = R_{c-1,c} * (1 / R_cc), c = 14 down to
+//              0: R_{c-1,c} (c >= 1), then the divisor R_cc, read on port A when the R
+//              program leaves it free (keyframe N-1's at the start, keyframe j-1's while
+//              keyframe j is swept), into a bank per keyframe parity; g_c on the delta
+//              multiply in a cycle after its divide lands that the sweep leaves free. A zero
+//              diagonal goes through the divide too, its result and flags dropped, and its
+//              g_c is R_{c-1,c} itself (its term is R_{c-1,c} * +0, as delta_c is +0).
 //   sweep      keyframe j's column sweep, c = 14 down to 0: delta_c = acc_c * (1 / R_cc)
-//              (a zero diagonal: +0 and the zero-diagonal flag, no flags), then the R
-//              program acc_k -= R_kc * delta_c, k = c-1 down to 0. Its first read goes out
-//              one cycle before delta_c leaves its multiply (the R product takes it from
-//              there); the next delta's multiply takes acc from the add's output. Per
-//              column: 3 (delta) + 3 (R product) + 4 (subtract).
+//              (a zero diagonal: +0 and the zero-diagonal flag, no flags) and, in the same
+//              cycle on pipe 3, acc_{c-1} -= g_c * acc_c (acc_c +0 for a zero diagonal),
+//              then the R program acc_k -= R_kc * delta_c, k = c-2 down to 0. Its first
+//              read goes out one cycle before delta_c leaves its multiply (the R product
+//              takes it from there); the next delta's multiply takes acc_{c-1} from pipe
+//              3's add output. Per column: 3 (g product) + 4 (subtract).
 //   T programs keyframe j-1's accumulators, formed while keyframe j is swept, program h
 //              (0, 1) on the rows k = h mod 2: acc_k = d_k (k = 14 - h down to h), then
 //              acc_k -= T_kc * delta_{j,c} for c = 14 down to 0 (as the deltas appear),
 //              k = 14 - h down to h in steps of 2 within each c.
 // Two accumulator banks (keyframe parity) hold the swept keyframe's and the next one's.
-// Port A (bn_*) serves the R program, then the divisors, and pipe 0 takes its products;
-// ports B and C (tp_*[0], tp_*[1]) serve the T programs of the even and the odd rows,
-// pipes 1 and 2 their products. So a keyframe costs max(15 columns of 10 cycles (a
-// column c >= 10 waits for the c words of its R program), 128 words on port B, 120 on
-// port A). An R product for row k waits until row k's T program has read its last T
-// word, and the delta of column c for every term of acc_c and for 1 / R_cc: the order
-// per accumulator is d, the T part in decreasing c, the R part in decreasing c.
+// Port A (bn_*) serves the R program, then the divisors and R_{c-1,c}, and pipe 0 takes
+// its products; ports B and C (tp_*[0], tp_*[1]) serve the T programs of the even and the
+// odd rows, pipes 1 and 2 their products. So a keyframe costs max(15 columns of 7 cycles
+// (a column c >= 8 waits for the c - 1 words of the previous column's R program), 128
+// words on port B, 120 on port A). An R product for row k waits until row k's T program
+// has read its last T word, the g term of row c - 1 until its T and R parts are in, and
+// the delta of column c for every term of acc_c, 1 / R_cc and g_c: the order per
+// accumulator is d, the T part in decreasing c, the R part in decreasing c, the g term.
 //
-// Hazards are tracked, not assumed: pend_q[{bank, k}] is set when an operation that
-// writes that accumulator is read and cleared when it lands; nothing reads or starts on a
-// pending accumulator. Immediate asserts check it under --assert.
+// Hazards are tracked, not assumed: mul_q[{bank, k}] is set while an operation that
+// writes that accumulator is read or in its multiply, sub_q[{bank, k}] while it is in its
+// subtract. An operation starts only on an accumulator with nothing in a multiply, so
+// that what is in the subtract has landed by the cycle its own subtract takes the
+// accumulator (pipes 0-2: a read cycle and the multiply, 4 cycles; the g term, 3, takes
+// a landing word forwarded). A d word is read onto an idle accumulator only, and the delta
+// takes acc_c once nothing is in flight on it (a landing word forwarded). Immediate
+// asserts check it under --assert.
 module fga_bsub #(
   parameter int unsigned MaxKeyframes = 64,
   // Derived; leave at their defaults.
@@ -143,7 +152,11 @@ module fga_bsub #(
   logic [BnAddrBits-1:0] rc_base_q, rc_base_d;
   logic                  rc_last_q, rc_last_d;
   logic [3:0]            rc_c_q, rc_c_d;
+  logic                  rc_off_q, rc_off_d;      // next: R_{c-1,c}, then R_cc
   logic [31:0]           rinv_vld_q, rinv_vld_d;  // {keyframe parity, c}: 1 / R_cc in rinv_q
+  logic [31:0]           g_vld_q, g_vld_d;        // {keyframe parity, c}: g_c in gq_q
+  logic                  gh_vld_q, gh_vld_d;      // g_{gh_e} waits for the delta multiply
+  logic [4:0]            gh_e_q, gh_e_d;
   // T programs h = 0, 1 (keyframe tp_j_q[h]).
   tprog_e                tp_q [2];
   tprog_e                tp_d [2];
@@ -158,9 +171,10 @@ module fga_bsub #(
   logic [3:0]            tp_k_q [2];
   logic [3:0]            tp_k_d [2];
   // Accumulators: {bank = keyframe parity, row} (row 15 unused).
-  logic [31:0]           pend_q, pend_d;
+  logic [31:0]           mul_q, mul_d;            // an operation read or in its multiply
+  logic [31:0]           sub_q, sub_d;            // an operation in its subtract
   // The words on bn_data_i (ra_*: an R word or a divisor) and tp_data_i (rb_*[h]: d or T).
-  logic                  ra_vld_q, ra_diag_q, ra_bank_q, ra_rc_bank_q;
+  logic                  ra_vld_q, ra_diag_q, ra_off_q, ra_bank_q, ra_rc_bank_q;
   logic [3:0]            ra_k_q, ra_c_q;
   logic [1:0]            rb_vld_q, rb_d_q, rb_bank_q;
   logic [3:0]            rb_k_q [2];
@@ -178,6 +192,7 @@ module fga_bsub #(
   logic [31:0] dl_q [N];       // delta_j as it forms (delta_{j+1} until overwritten)
   logic [31:0] rinv_q [32];    // 1 / R_cc, {keyframe parity, c}
   logic [31:0] rzd_q;          // R_cc = +-0, {keyframe parity, c}
+  logic [31:0] gq_q [32];      // R_{c-1,c}, then g_c, {keyframe parity, c}
 
   // ---------------------------------------------------------------------------
   // Units
@@ -188,17 +203,22 @@ module fga_bsub #(
     logic       bank;    // keyframe parity
     logic [3:0] c;
   } div_tag_t;
-  localparam int unsigned DmTagW = 5;   // width of dm_tag_t
+  localparam int unsigned DmTagW = 7;   // width of dm_tag_t
   typedef struct packed {
+    logic       g;       // g_c (into gq_q), else delta_c
     logic       zd;      // zero diagonal: delta +0, flags dropped
+    logic       bank;    // keyframe parity (g_c)
     logic [3:0] c;
   } dm_tag_t;
 
   // Pipe p (0: the R program's products, 1 + h: T program h's): the word read times its
-  // delta, subtracted from its accumulator as it leaves the multiply. Tags {bank, k}.
-  localparam int unsigned Pipes = 3;
+  // delta, subtracted from its accumulator as it leaves the multiply; pipe 3 (GPipe): the
+  // g term g_c * acc_c. Tags {bank, k}.
+  localparam int unsigned Pipes = 4;
+  localparam int unsigned GPipe = 3;
   logic [Pipes-1:0] mul_in_valid, mul_out_valid, add_out_valid;
   logic [31:0] mul_a [Pipes];
+  logic [31:0] add_a [Pipes];
   logic [31:0] mul_b [Pipes];
   logic [31:0] mul_result [Pipes];
   logic [31:0] add_result [Pipes];
@@ -236,7 +256,7 @@ module fga_bsub #(
       .rst_ni     (rst_ni),
       .en_i       (1'b1),
       .in_valid_i (mul_out_valid[p]),
-      .a_i        (acc_q[mul_tag_out[p]]),
+      .a_i        (add_a[p]),
       .b_i        (mul_result[p]),
       .sub_i      (1'b1),
       .tag_i      (mul_tag_out[p]),
@@ -340,17 +360,19 @@ module fga_bsub #(
     for (int h = 0; h < 2; h++) begin
       unique case (tp_q[h])
         // d_k into a bank the sweep has left.
-        TpD:     rd_tp[h] = (j_q <= tp_j_q[h] + KfBits'(1)) && !pend_q[{tp_j_q[h][0], tp_k_q[h]}];
+        TpD:     rd_tp[h] = (j_q <= tp_j_q[h] + KfBits'(1)) && !mul_q[{tp_j_q[h][0], tp_k_q[h]}] &&
+                            !sub_q[{tp_j_q[h][0], tp_k_q[h]}];
         // T_kc once delta_{j+1,c} is known (mutant ORDER: all of delta_{j+1}).
         TpT:     rd_tp[h] = ((j_q == tp_j_q[h] + KfBits'(1) && prod_q[tp_c_q[h]] && !mut_order) ||
-                             j_q == tp_j_q[h]) && !pend_q[{tp_j_q[h][0], tp_k_q[h]}];
+                             j_q == tp_j_q[h]) && !mul_q[{tp_j_q[h][0], tp_k_q[h]}];
         default: rd_tp[h] = 1'b0;
       endcase
     end
-    rd_r    = rp_act_q && r_ok && !pend_q[{j_q[0], rp_k_q}];
-    // Keyframe rc_j's divisors once its bank is free: keyframe rc_j + 2 is swept.
+    rd_r    = rp_act_q && r_ok && !mul_q[{j_q[0], rp_k_q}];
+    // Keyframe rc_j's R_{c-1,c} and divisors once its bank is free: keyframe rc_j + 2 is
+    // swept.
     rd_diag = !rd_r && rc_act_q && (j_q <= rc_j_q + KfBits'(1));
-    ra_k    = rd_r ? rp_k_q : rc_c_q;
+    ra_k    = rd_r ? rp_k_q : rc_off_q ? rc_c_q - 4'd1 : rc_c_q;
   end
 
   assign bn_re_o   = rd_r || rd_diag;
@@ -369,8 +391,11 @@ module fga_bsub #(
   // delta at the delta multiply's output.
   // ---------------------------------------------------------------------------
   logic r_bypass;
+  logic dm_ok;
+  logic [31:0] acc_c;  // acc_{c_q}, from an add's output when it lands this cycle
   always_comb begin
-    r_bypass        = ra_vld_q && !ra_diag_q && dm_out_valid && dm_tag_out.c == ra_c_q;
+    r_bypass        = ra_vld_q && !ra_diag_q && dm_out_valid && !dm_tag_out.g &&
+                      dm_tag_out.c == ra_c_q;
     mul_in_valid[0] = ra_vld_q && !ra_diag_q;
     mul_a[0]        = bn_data_i;
     mul_b[0]        = r_bypass ? dm_value : dl_q[ra_c_q];
@@ -381,6 +406,16 @@ module fga_bsub #(
       mul_b[1+h]        = mut_stale ? fga_pkg::FP_POS_ZERO : dl_q[rb_c_q[h]];
       mul_tag_in[1+h]   = {rb_bank_q[h], rb_k_q[h]};
     end
+    // The g term, with the delta of column c_q (its factor g_c times acc_c, a zero diagonal's
+    // R_{c-1,c} times +0).
+    mul_in_valid[GPipe] = dm_ok && c_q != 4'd0;
+    mul_a[GPipe]        = gq_q[{j_q[0], c_q}];
+    mul_b[GPipe]        = rzd_q[{j_q[0], c_q}] ? fga_pkg::FP_POS_ZERO : acc_c;
+    mul_tag_in[GPipe]   = {j_q[0], c_q - 4'd1};
+    // Subtrahends: the accumulator; the g term's takes a word landing on it this cycle.
+    for (int p = 0; p < Pipes; p++) add_a[p] = acc_q[mul_tag_out[p]];
+    for (int p = 0; p < GPipe; p++)
+      if (add_out_valid[p] && add_tag_out[p] == mul_tag_out[GPipe]) add_a[GPipe] = add_result[p];
   end
 
   // ---------------------------------------------------------------------------
@@ -388,27 +423,46 @@ module fga_bsub #(
   // once every term of acc_c is in; acc_c from an add's output when it lands this cycle
   // ---------------------------------------------------------------------------
   logic [Pipes-1:0] acc_land;
-  logic       acc_fin, dm_ok;
+  logic       acc_fin, g_ok, gm_issue;
+  logic [3:0] g_row;   // the g term's row, c_q - 1
+  logic [4:0] sw_e;    // {keyframe parity, c_q}
   always_comb begin
-    div_in_valid    = ra_vld_q && ra_diag_q;
+    div_in_valid    = ra_vld_q && ra_diag_q && !ra_off_q;
     div_b           = bn_data_i;
     div_tag_in.zd   = (bn_data_i[30:0] == 31'd0);
     div_tag_in.bank = ra_rc_bank_q;
     div_tag_in.c    = ra_c_q;
     for (int p = 0; p < Pipes; p++)
       acc_land[p] = add_out_valid[p] && add_tag_out[p] == {j_q[0], c_q};
-    // Every term read: the T program's (d, T) and the R program's from column c + 1.
+    sw_e  = {j_q[0], c_q};
+    g_row = c_q - 4'd1;
+    // Every term in: the T program's (d, T), the R programs' of columns c + 2 and up, the g
+    // term of column c + 1 (landing this cycle at the latest).
     acc_fin  = tp_past(c_q, tp_q[c_q[0]], tp_j_q[c_q[0]], tp_c_q[c_q[0]], tp_k_q[c_q[0]], j_q,
                        last_q, tp_c_final) &&
-               !(rp_act_q && rp_k_q == c_q) && (!pend_q[{j_q[0], c_q}] || acc_land != '0);
-    dm_ok        = sw_q == SwDelta && acc_fin && rinv_vld_q[{j_q[0], c_q}];
-    dm_in_valid  = dm_ok;
-    dm_a         = acc_land[0] ? add_result[0] :
-                   acc_land[1] ? add_result[1] :
-                   acc_land[2] ? add_result[2] : acc_q[{j_q[0], c_q}];
-    dm_b         = rinv_q[{j_q[0], c_q}];
-    dm_tag_in.zd = rzd_q[{j_q[0], c_q}];
-    dm_tag_in.c  = c_q;
+               !(rp_act_q && rp_k_q >= c_q) &&
+               !mul_q[sw_e] && (!sub_q[sw_e] || acc_land != '0);
+    // The g term of row c - 1 goes with the delta: g_c is in, and row c - 1's T part and
+    // R part (columns c + 1 and up) are read, their products in the subtract.
+    g_ok  = c_q == 4'd0 ||
+            (g_vld_q[sw_e] &&
+             tp_past(g_row, tp_q[g_row[0]], tp_j_q[g_row[0]], tp_c_q[g_row[0]], tp_k_q[g_row[0]],
+                     j_q, last_q, tp_c_final) &&
+             !mul_q[{j_q[0], g_row}] && !(rp_act_q && rp_k_q >= g_row));
+    acc_c = acc_land[0] ? add_result[0] :
+            acc_land[1] ? add_result[1] :
+            acc_land[2] ? add_result[2] :
+            acc_land[3] ? add_result[3] : acc_q[sw_e];
+    dm_ok    = sw_q == SwDelta && acc_fin && rinv_vld_q[sw_e] && g_ok;
+    // g_c on the delta multiply in a cycle the sweep leaves it free.
+    gm_issue = gh_vld_q && !dm_ok;
+    dm_in_valid    = dm_ok || gm_issue;
+    dm_a           = dm_ok ? acc_c : gq_q[gh_e_q];
+    dm_b           = rinv_q[dm_ok ? sw_e : gh_e_q];
+    dm_tag_in.g    = !dm_ok;
+    dm_tag_in.zd   = dm_ok && rzd_q[sw_e];
+    dm_tag_in.bank = dm_ok ? j_q[0] : gh_e_q[4];
+    dm_tag_in.c    = dm_ok ? c_q : gh_e_q[3:0];
   end
 
   // ---------------------------------------------------------------------------
@@ -431,7 +485,11 @@ module fga_bsub #(
     rc_base_d   = rc_base_q;
     rc_last_d   = rc_last_q;
     rc_c_d      = rc_c_q;
+    rc_off_d    = rc_off_q;
     rinv_vld_d  = rinv_vld_q;
+    g_vld_d     = g_vld_q;
+    gh_vld_d    = gh_vld_q;
+    gh_e_d      = gh_e_q;
     for (int h = 0; h < 2; h++) begin
       tp_d[h]      = tp_q[h];
       tp_last_d[h] = tp_last_q[h];
@@ -440,7 +498,8 @@ module fga_bsub #(
       tp_c_d[h]    = tp_c_q[h];
       tp_k_d[h]    = tp_k_q[h];
     end
-    pend_d      = pend_q;
+    mul_d       = mul_q;
+    sub_d       = sub_q;
     flags_d     = flags_q;
     zdiag_d     = zdiag_q;
     cyc_d       = cyc_q + 32'd1;
@@ -449,29 +508,62 @@ module fga_bsub #(
 
     // Landings first, then starts: an operation that starts sets its accumulator pending.
     for (int h = 0; h < 2; h++)
-      if (rb_vld_q[h] && rb_d_q[h]) pend_d[{rb_bank_q[h], rb_k_q[h]}] = 1'b0;
+      if (rb_vld_q[h] && rb_d_q[h]) begin
+        mul_d[{rb_bank_q[h], rb_k_q[h]}] = 1'b0;
+      end
     for (int p = 0; p < Pipes; p++) begin
-      if (add_out_valid[p]) pend_d[add_tag_out[p]] = 1'b0;
       if (mul_out_valid[p]) flags_d = flags_d | mul_flags[p];
       if (add_out_valid[p]) flags_d = flags_d | add_flags[p];
     end
+    // A word lands, then one enters the subtract (the g term's in the cycle another lands).
+    for (int p = 0; p < Pipes; p++) if (add_out_valid[p]) sub_d[add_tag_out[p]] = 1'b0;
+    for (int p = 0; p < Pipes; p++)
+      if (mul_out_valid[p]) begin
+        mul_d[mul_tag_out[p]] = 1'b0;
+        sub_d[mul_tag_out[p]] = 1'b1;
+      end
+    if (mul_in_valid[GPipe]) mul_d[mul_tag_in[GPipe]] = 1'b1;
     if (div_out_valid && !div_tag_out.zd) flags_d = flags_d | div_status;
-    if (div_out_valid) rinv_vld_d[{div_tag_out.bank, div_tag_out.c}] = 1'b1;
+    if (gm_issue) gh_vld_d = 1'b0;
+    if (div_out_valid) begin
+      rinv_vld_d[{div_tag_out.bank, div_tag_out.c}] = 1'b1;
+      // g_c: R_{c-1,c} itself for a zero diagonal, else a multiply.
+      if (div_tag_out.c != 4'd0) begin
+        if (div_tag_out.zd) begin
+          g_vld_d[{div_tag_out.bank, div_tag_out.c}] = 1'b1;
+        end else begin
+          gh_vld_d = 1'b1;
+          gh_e_d   = {div_tag_out.bank, div_tag_out.c};
+        end
+      end
+    end
     if (dm_out_valid && !dm_tag_out.zd) flags_d = flags_d | dm_status;
-    if (dm_out_valid) prod_d[dm_tag_out.c] = 1'b1;
-    if (rd_r) pend_d[{j_q[0], rp_k_q}] = 1'b1;
-    for (int h = 0; h < 2; h++) if (rd_tp[h]) pend_d[{tp_j_q[h][0], tp_k_q[h]}] = 1'b1;
+    if (dm_out_valid && !dm_tag_out.g) prod_d[dm_tag_out.c] = 1'b1;
+    if (dm_out_valid && dm_tag_out.g) g_vld_d[{dm_tag_out.bank, dm_tag_out.c}] = 1'b1;
+    if (rd_r) begin
+      mul_d[{j_q[0], rp_k_q}] = 1'b1;
+    end
+    for (int h = 0; h < 2; h++)
+      if (rd_tp[h]) begin
+        mul_d[{tp_j_q[h][0], tp_k_q[h]}] = 1'b1;
+      end
 
     // Reads.
     if (rd_r) begin
       rp_k_d = rp_k_q - 4'd1;
       if (rp_k_q == 4'd0) rp_act_d = 1'b0;
     end
-    if (rd_diag) begin
+    if (rd_diag && rc_off_q) begin
+      // R_{c-1,c}: g_c of this keyframe is not in yet.
+      g_vld_d[{rc_j_q[0], rc_c_q}] = 1'b0;
+      rc_off_d = 1'b0;
+    end else if (rd_diag) begin
       rinv_vld_d[{rc_j_q[0], rc_c_q}] = 1'b0;
-      rc_c_d = rc_c_q - 4'd1;
+      rc_c_d   = rc_c_q - 4'd1;
+      rc_off_d = (rc_c_q != 4'd1);
       if (rc_c_q == 4'd0) begin
-        rc_c_d = 4'(N - 1);
+        rc_c_d   = 4'(N - 1);
+        rc_off_d = 1'b1;
         if (rc_j_q == '0) begin
           rc_act_d = 1'b0;
         end else begin
@@ -506,9 +598,11 @@ module fga_bsub #(
       end
     end
 
-    // Delta: the reciprocal is used once (a later keyframe of this parity reads its own).
+    // Delta: the reciprocal and g_c are used once (a later keyframe of this parity reads
+    // its own).
     if (dm_ok) begin
-      rinv_vld_d[{j_q[0], c_q}] = 1'b0;
+      rinv_vld_d[sw_e] = 1'b0;
+      g_vld_d[sw_e]    = 1'b0;
       if (dm_tag_in.zd) zdiag_d = 1'b1;
     end
 
@@ -530,7 +624,9 @@ module fga_bsub #(
           rc_base_d   = BnAddrBits'((32'(keyframes_i) - 32'd1) * fga_pkg::BN_STRIDE);
           rc_last_d   = 1'b1;
           rc_c_d      = 4'(N - 1);
+          rc_off_d    = 1'b1;
           rinv_vld_d  = '0;
+          g_vld_d     = '0;
           for (int h = 0; h < 2; h++) begin
             tp_d[h]      = (keyframes_i == '0) ? TpDone : TpD;
             tp_last_d[h] = 1'b1;
@@ -558,15 +654,16 @@ module fga_bsub #(
         // waited for the T program).
         if (wait_q != 4'd0) wait_d = wait_q - 4'd1;
         else if (!rp_act_q) begin
-          rp_act_d = 1'b1;
+          // Rows c - 2 down to 0 (row c - 1 took the g term).
+          rp_act_d = (c_q >= 4'd2);
           rp_c_d   = c_q;
-          rp_k_d   = c_q - 4'd1;
+          rp_k_d   = c_q - 4'd2;
           c_d      = c_q - 4'd1;
           sw_d     = SwDelta;
         end
       end
       SwEnd: begin
-        if (dm_out_valid) begin
+        if (dm_out_valid && !dm_tag_out.g) begin
           if (j_q == '0) begin
             sw_d = SwFinish;
           end else begin
@@ -611,7 +708,11 @@ module fga_bsub #(
       rc_base_q   <= '0;
       rc_last_q   <= 1'b0;
       rc_c_q      <= '0;
+      rc_off_q    <= 1'b0;
       rinv_vld_q  <= '0;
+      g_vld_q     <= '0;
+      gh_vld_q    <= 1'b0;
+      gh_e_q      <= '0;
       for (int h = 0; h < 2; h++) begin
         tp_q[h]      <= TpDone;
         tp_last_q[h] <= 1'b0;
@@ -622,9 +723,11 @@ module fga_bsub #(
         rb_k_q[h]    <= '0;
         rb_c_q[h]    <= '0;
       end
-      pend_q      <= '0;
+      mul_q       <= '0;
+      sub_q       <= '0;
       ra_vld_q    <= 1'b0;
       ra_diag_q   <= 1'b0;
+      ra_off_q    <= 1'b0;
       ra_bank_q   <= 1'b0;
       ra_rc_bank_q <= 1'b0;
       ra_k_q      <= '0;
@@ -656,7 +759,11 @@ module fga_bsub #(
       rc_base_q   <= rc_base_d;
       rc_last_q   <= rc_last_d;
       rc_c_q      <= rc_c_d;
+      rc_off_q    <= rc_off_d;
       rinv_vld_q  <= rinv_vld_d;
+      g_vld_q     <= g_vld_d;
+      gh_vld_q    <= gh_vld_d;
+      gh_e_q      <= gh_e_d;
       for (int h = 0; h < 2; h++) begin
         tp_q[h]      <= tp_d[h];
         tp_last_q[h] <= tp_last_d[h];
@@ -669,9 +776,11 @@ module fga_bsub #(
         rb_k_q[h]    <= tp_k_q[h];
         rb_c_q[h]    <= tp_c_q[h];
       end
-      pend_q      <= pend_d;
+      mul_q       <= mul_d;
+      sub_q       <= sub_d;
       ra_vld_q    <= rd_r || rd_diag;
       ra_diag_q   <= !rd_r;
+      ra_off_q    <= !rd_r && rc_off_q;
       ra_bank_q   <= j_q[0];
       ra_rc_bank_q <= rc_j_q[0];
       ra_k_q      <= ra_k;
@@ -682,7 +791,7 @@ module fga_bsub #(
       cyc_q       <= cyc_d;
       cycles_q    <= cycles_d;
       done_q      <= done_d;
-      dl_we_q     <= dm_out_valid;
+      dl_we_q     <= dm_out_valid && !dm_tag_out.g;
       dl_addr_q   <= dl_base_q + DlAddrBits'(dm_tag_out.c);
     end
   end
@@ -697,7 +806,10 @@ module fga_bsub #(
       rinv_q[{div_tag_out.bank, div_tag_out.c}] <= div_result;
       rzd_q[{div_tag_out.bank, div_tag_out.c}]  <= div_tag_out.zd;
     end
-    if (dm_out_valid) dl_q[dm_tag_out.c] <= dm_value;
+    if (dm_out_valid && !dm_tag_out.g) dl_q[dm_tag_out.c] <= dm_value;
+    // R_{c-1,c} as it arrives; g_c over it as it leaves the multiply.
+    if (ra_vld_q && ra_diag_q && ra_off_q) gq_q[{ra_rc_bank_q, ra_c_q}] <= bn_data_i;
+    if (dm_out_valid && dm_tag_out.g) gq_q[{dm_tag_out.bank, dm_tag_out.c}] <= dm_result;
     dl_data_q <= dm_value;
   end
 
@@ -716,27 +828,47 @@ module fga_bsub #(
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
     end else begin
-      // One operation at a time writes an accumulator, from its read to its landing.
-      if (rd_r) assert (!pend_q[{j_q[0], rp_k_q}]);
+      // An operation starts only on an accumulator with nothing read or in a multiply; a d
+      // word only on an idle one.
+      if (rd_r) assert (!mul_q[{j_q[0], rp_k_q}]);
+      if (mul_in_valid[GPipe]) assert (!mul_q[mul_tag_in[GPipe]]);
       for (int h = 0; h < 2; h++) begin
-        if (rd_tp[h]) assert (!pend_q[{tp_j_q[h][0], tp_k_q[h]}]);
+        if (rd_tp[h]) assert (!mul_q[{tp_j_q[h][0], tp_k_q[h]}]);
+        if (rd_tp[h] && tp_q[h] == TpD) assert (!sub_q[{tp_j_q[h][0], tp_k_q[h]}]);
         // Program h reads the rows k = h mod 2 only.
         if (rd_tp[h]) assert (tp_k_q[h][0] == 1'(h));
         if (rd_r && rd_tp[h]) assert ({j_q[0], rp_k_q} != {tp_j_q[h][0], tp_k_q[h]});
+        if (rd_tp[h] && mul_in_valid[GPipe]) assert (mul_tag_in[GPipe] != {tp_j_q[h][0], tp_k_q[h]});
         // The T programs write the next keyframe's bank, the R program the swept one's.
         if (rd_tp[h] && tp_j_q[h] != j_q) assert (tp_j_q[h][0] != j_q[0]);
         for (int p = 0; p < Pipes; p++)
           if (rb_vld_q[h] && rb_d_q[h] && add_out_valid[p])
             assert (add_tag_out[p] != {rb_bank_q[h], rb_k_q[h]});
       end
-      for (int p = 0; p < Pipes; p++) if (mul_out_valid[p]) assert (pend_q[mul_tag_out[p]]);
+      if (rd_r && mul_in_valid[GPipe]) assert (mul_tag_in[GPipe] != {j_q[0], rp_k_q});
+      // A product enters its subtract with the accumulator's earlier word landed: before
+      // this cycle (pipes 0-2), or in it and forwarded (the g term).
+      for (int p = 0; p < Pipes; p++) if (mul_out_valid[p]) assert (mul_q[mul_tag_out[p]]);
+      for (int p = 0; p < GPipe; p++) if (mul_out_valid[p]) assert (!sub_q[mul_tag_out[p]]);
+      if (mul_out_valid[GPipe] && sub_q[mul_tag_out[GPipe]])
+        assert ((add_out_valid[0] && add_tag_out[0] == mul_tag_out[GPipe]) ||
+                (add_out_valid[1] && add_tag_out[1] == mul_tag_out[GPipe]) ||
+                (add_out_valid[2] && add_tag_out[2] == mul_tag_out[GPipe]));
+      // Two products never enter the subtract on one accumulator together.
+      for (int p = 0; p < Pipes; p++)
+        for (int q = p + 1; q < Pipes; q++)
+          if (mul_out_valid[p] && mul_out_valid[q]) assert (mul_tag_out[p] != mul_tag_out[q]);
+      // A g factor never waits behind another for the delta multiply.
+      if (div_out_valid && div_tag_out.c != 4'd0 && !div_tag_out.zd) assert (!gh_vld_q || gm_issue);
+      if (ra_vld_q && ra_diag_q && ra_off_q && dm_out_valid && dm_tag_out.g)
+        assert ({ra_rc_bank_q, ra_c_q} != {dm_tag_out.bank, dm_tag_out.c});
       // Two words never land on one accumulator together.
       for (int p = 0; p < Pipes; p++)
         for (int q = p + 1; q < Pipes; q++)
           if (add_out_valid[p] && add_out_valid[q]) assert (add_tag_out[p] != add_tag_out[q]);
       // Only the first product of a column can meet its delta at the multiply's output;
       // the later ones find it in dl_q.
-      if (r_bypass) assert (ra_k_q == ra_c_q - 4'd1);
+      if (r_bypass) assert (ra_k_q == ra_c_q - 4'd2);
       // An R product that does not meet its delta at the multiply's output finds it in
       // dl_q (its R program started late: the previous one was still reading).
       if (ra_vld_q && !ra_diag_q && !r_bypass) assert (prod_q[ra_c_q]);
@@ -745,7 +877,7 @@ module fga_bsub #(
       // A reciprocal is read by the delta multiply only once it has landed.
       if (dm_ok) assert (!(div_out_valid && {div_tag_out.bank, div_tag_out.c} == {j_q[0], c_q}));
       // The delta lands where the control expects it.
-      if (dm_out_valid && sw_q == SwEnd) assert (dm_tag_out.c == 4'd0);
+      if (dm_out_valid && !dm_tag_out.g && sw_q == SwEnd) assert (dm_tag_out.c == 4'd0);
     end
   end
 
