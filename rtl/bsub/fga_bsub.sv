@@ -7,13 +7,17 @@
 // multiply by the delta it belongs to, a subtraction from acc_k. The deltas form one
 // stream, delta_{N-1,14} ... delta_{N-1,0}, delta_{N-2,14} ... delta_{0,0}; each new delta
 // is subtracted from every accumulator that uses it, in the order the stream gives:
-//   reciprocals  keyframe j's 1 / R_cc and g_c = R_{c-1,c} * (1 / R_cc), c = 14 down to
-//              0: R_{c-1,c} (c >= 1), then the divisor R_cc, read on port A when the R
-//              program leaves it free (keyframe N-1's at the start, keyframe j-1's while
-//              keyframe j is swept), into a bank per keyframe parity; g_c on the delta
-//              multiply in a cycle after its divide lands that the sweep leaves free. A zero
-//              diagonal goes through the divide too, its result and flags dropped, and its
-//              g_c is R_{c-1,c} itself (its term is R_{c-1,c} * +0, as delta_c is +0).
+//   reciprocals  keyframe j's 1 / R_cc, c = 14 down to 0: the divisors read on port A
+//              when the R program leaves it free (keyframe N-1's at the start, keyframe
+//              j-1's while keyframe j is swept), one divide a cycle, into a bank per
+//              keyframe parity. A zero diagonal goes through the divide too, its result and
+//              flags dropped (1.0 kept instead).
+//   g factors  g_c = R_{c-1,c} * (1 / R_cc), c = 14 down to 1: R_{c-1,c} read on port A
+//              once 1 / R_cc has landed (before the divisors, after the R program), and
+//              multiplied as it arrives on the delta multiply when the sweep leaves it free
+//              (else the next cycle). A zero diagonal's is R_{c-1,c} * 1.0, its flags
+//              dropped and a signalling NaN kept as one: its term R_{c-1,c} * +0 (delta_c
+//              is +0) is the same word with the same flags.
 //   sweep      keyframe j's column sweep, c = 14 down to 0: delta_c = acc_c * (1 / R_cc)
 //              (a zero diagonal: +0 and the zero-diagonal flag, no flags) and, in the same
 //              cycle on pipe 3, acc_{c-1} -= g_c * acc_c (acc_c +0 for a zero diagonal),
@@ -26,7 +30,7 @@
 //              acc_k -= T_kc * delta_{j,c} for c = 14 down to 0 (as the deltas appear),
 //              k = 14 - h down to h in steps of 2 within each c.
 // Two accumulator banks (keyframe parity) hold the swept keyframe's and the next one's.
-// Port A (bn_*) serves the R program, then the divisors and R_{c-1,c}, and pipe 0 takes
+// Port A (bn_*) serves the R program, then R_{c-1,c}, then the divisors, and pipe 0 takes
 // its products; ports B and C (tp_*[0], tp_*[1]) serve the T programs of the even and the
 // odd rows, pipes 1 and 2 their products. So a keyframe costs max(15 columns of 7 cycles
 // (a column c >= 8 waits for the c - 1 words of the previous column's R program), 128
@@ -81,7 +85,8 @@ module fga_bsub #(
     $error("fga_bsub: MaxKeyframes >= 1 and KfBits, BnAddrBits, DlAddrBits wide enough for it");
   end
 
-  localparam int unsigned N = fga_pkg::CHAIN_N;
+  localparam int unsigned N    = fga_pkg::CHAIN_N;
+  localparam logic [31:0] SNan = 32'h7FA0_0000;  // a signalling NaN
 
   // What a word read from the Bayes-net memory is for.
   localparam logic [1:0] RdT    = 2'd0;  // T_kc: a T-program product
@@ -152,11 +157,17 @@ module fga_bsub #(
   logic [BnAddrBits-1:0] rc_base_q, rc_base_d;
   logic                  rc_last_q, rc_last_d;
   logic [3:0]            rc_c_q, rc_c_d;
-  logic                  rc_off_q, rc_off_d;      // next: R_{c-1,c}, then R_cc
   logic [31:0]           rinv_vld_q, rinv_vld_d;  // {keyframe parity, c}: 1 / R_cc in rinv_q
   logic [31:0]           g_vld_q, g_vld_d;        // {keyframe parity, c}: g_c in gq_q
-  logic                  gh_vld_q, gh_vld_d;      // g_{gh_e} waits for the delta multiply
+  logic                  gh_vld_q, gh_vld_d;      // R_{c-1,c} (gh_e) waits for the delta multiply
   logic [4:0]            gh_e_q, gh_e_d;
+  logic [31:0]           gh_word_q, gh_word_d;
+  // g-factor reads (keyframe ro_j_q, next column ro_c_q, 14 down to 1).
+  logic                  ro_act_q, ro_act_d;
+  logic [KfBits-1:0]     ro_j_q, ro_j_d;
+  logic [BnAddrBits-1:0] ro_base_q, ro_base_d;
+  logic                  ro_last_q, ro_last_d;
+  logic [3:0]            ro_c_q, ro_c_d;
   // T programs h = 0, 1 (keyframe tp_j_q[h]).
   tprog_e                tp_q [2];
   tprog_e                tp_d [2];
@@ -192,7 +203,7 @@ module fga_bsub #(
   logic [31:0] dl_q [N];       // delta_j as it forms (delta_{j+1} until overwritten)
   logic [31:0] rinv_q [32];    // 1 / R_cc, {keyframe parity, c}
   logic [31:0] rzd_q;          // R_cc = +-0, {keyframe parity, c}
-  logic [31:0] gq_q [32];      // R_{c-1,c}, then g_c, {keyframe parity, c}
+  logic [31:0] gq_q [32];      // g_c, {keyframe parity, c}
 
   // ---------------------------------------------------------------------------
   // Units
@@ -203,9 +214,10 @@ module fga_bsub #(
     logic       bank;    // keyframe parity
     logic [3:0] c;
   } div_tag_t;
-  localparam int unsigned DmTagW = 7;   // width of dm_tag_t
+  localparam int unsigned DmTagW = 8;   // width of dm_tag_t
   typedef struct packed {
     logic       g;       // g_c (into gq_q), else delta_c
+    logic       snan;    // g_c of a zero diagonal: R_{c-1,c} was a signalling NaN
     logic       zd;      // zero diagonal: delta +0, flags dropped
     logic       bank;    // keyframe parity (g_c)
     logic [3:0] c;
@@ -349,7 +361,7 @@ module fga_bsub #(
     endcase
   endfunction
 
-  logic       rd_r, rd_diag, r_ok;
+  logic       rd_r, rd_off, rd_diag, r_ok, ro_ready;
   logic [1:0] rd_tp;
   logic [3:0] ra_k;
 
@@ -369,16 +381,21 @@ module fga_bsub #(
       endcase
     end
     rd_r    = rp_act_q && r_ok && !mul_q[{j_q[0], rp_k_q}];
-    // Keyframe rc_j's R_{c-1,c} and divisors once its bank is free: keyframe rc_j + 2 is
-    // swept.
-    rd_diag = !rd_r && rc_act_q && (j_q <= rc_j_q + KfBits'(1));
-    ra_k    = rd_r ? rp_k_q : rc_off_q ? rc_c_q - 4'd1 : rc_c_q;
+    // R_{c-1,c} once 1 / R_cc of its keyframe has landed (its divisor read, then the
+    // divide); one at a time on its way to the delta multiply.
+    ro_ready = ro_act_q && rinv_vld_q[{ro_j_q[0], ro_c_q}] &&
+               (!rc_act_q || rc_j_q < ro_j_q || (rc_j_q == ro_j_q && rc_c_q < ro_c_q));
+    rd_off  = !rd_r && ro_ready && !gh_vld_q && !(ra_vld_q && ra_diag_q && ra_off_q);
+    // Keyframe rc_j's divisors once its bank is free: keyframe rc_j + 2 is swept.
+    rd_diag = !rd_r && !rd_off && rc_act_q && (j_q <= rc_j_q + KfBits'(1));
+    ra_k    = rd_r ? rp_k_q : rd_off ? ro_c_q - 4'd1 : rc_c_q;
   end
 
-  assign bn_re_o   = rd_r || rd_diag;
-  assign bn_addr_o = (rd_r ? bn_base_q : rc_base_q) +
-                     BnAddrBits'(word_off(rd_r ? RdR : RdDiag, ra_k, rd_r ? rp_c_q : rc_c_q,
-                                          rd_r ? last_q : rc_last_q));
+  assign bn_re_o   = rd_r || rd_off || rd_diag;
+  assign bn_addr_o = (rd_r ? bn_base_q : rd_off ? ro_base_q : rc_base_q) +
+                     BnAddrBits'(word_off(rd_diag ? RdDiag : RdR, ra_k,
+                                          rd_r ? rp_c_q : rd_off ? ro_c_q : rc_c_q,
+                                          rd_r ? last_q : rd_off ? ro_last_q : rc_last_q));
   assign tp_re_o = rd_tp;
   for (genvar h = 0; h < 2; h++) begin : g_tp_addr
     assign tp_addr_o[h*BnAddrBits +: BnAddrBits] =
@@ -423,7 +440,9 @@ module fga_bsub #(
   // once every term of acc_c is in; acc_c from an add's output when it lands this cycle
   // ---------------------------------------------------------------------------
   logic [Pipes-1:0] acc_land;
-  logic       acc_fin, g_ok, gm_issue;
+  logic       acc_fin, g_ok, gm_issue, off_arr;
+  logic [4:0]  gm_e;    // {keyframe parity, c} of the g factor on the delta multiply
+  logic [31:0] gm_a;
   logic [3:0] g_row;   // the g term's row, c_q - 1
   logic [4:0] sw_e;    // {keyframe parity, c_q}
   always_comb begin
@@ -454,15 +473,21 @@ module fga_bsub #(
             acc_land[2] ? add_result[2] :
             acc_land[3] ? add_result[3] : acc_q[sw_e];
     dm_ok    = sw_q == SwDelta && acc_fin && rinv_vld_q[sw_e] && g_ok;
-    // g_c on the delta multiply in a cycle the sweep leaves it free.
-    gm_issue = gh_vld_q && !dm_ok;
+    // g_c on the delta multiply as R_{c-1,c} arrives, or the next cycle if the sweep
+    // takes the multiply.
+    off_arr  = ra_vld_q && ra_diag_q && ra_off_q;
+    gm_issue = !dm_ok && (gh_vld_q || off_arr);
+    gm_e     = gh_vld_q ? gh_e_q : {ra_rc_bank_q, ra_c_q};
+    gm_a     = gh_vld_q ? gh_word_q : bn_data_i;
     dm_in_valid    = dm_ok || gm_issue;
-    dm_a           = dm_ok ? acc_c : gq_q[gh_e_q];
-    dm_b           = rinv_q[dm_ok ? sw_e : gh_e_q];
+    dm_a           = dm_ok ? acc_c : gm_a;
+    dm_b           = rinv_q[dm_ok ? sw_e : gm_e];
     dm_tag_in.g    = !dm_ok;
-    dm_tag_in.zd   = dm_ok && rzd_q[sw_e];
-    dm_tag_in.bank = dm_ok ? j_q[0] : gh_e_q[4];
-    dm_tag_in.c    = dm_ok ? c_q : gh_e_q[3:0];
+    dm_tag_in.zd   = rzd_q[dm_ok ? sw_e : gm_e];
+    dm_tag_in.snan = !dm_ok && rzd_q[gm_e] && gm_a[30:23] == 8'hFF && !gm_a[22] &&
+                     gm_a[21:0] != 22'd0;
+    dm_tag_in.bank = dm_ok ? j_q[0] : gm_e[4];
+    dm_tag_in.c    = dm_ok ? c_q : gm_e[3:0];
   end
 
   // ---------------------------------------------------------------------------
@@ -485,11 +510,16 @@ module fga_bsub #(
     rc_base_d   = rc_base_q;
     rc_last_d   = rc_last_q;
     rc_c_d      = rc_c_q;
-    rc_off_d    = rc_off_q;
     rinv_vld_d  = rinv_vld_q;
     g_vld_d     = g_vld_q;
     gh_vld_d    = gh_vld_q;
     gh_e_d      = gh_e_q;
+    gh_word_d   = gh_word_q;
+    ro_act_d    = ro_act_q;
+    ro_j_d      = ro_j_q;
+    ro_base_d   = ro_base_q;
+    ro_last_d   = ro_last_q;
+    ro_c_d      = ro_c_q;
     for (int h = 0; h < 2; h++) begin
       tp_d[h]      = tp_q[h];
       tp_last_d[h] = tp_last_q[h];
@@ -524,18 +554,12 @@ module fga_bsub #(
       end
     if (mul_in_valid[GPipe]) mul_d[mul_tag_in[GPipe]] = 1'b1;
     if (div_out_valid && !div_tag_out.zd) flags_d = flags_d | div_status;
+    if (div_out_valid) rinv_vld_d[{div_tag_out.bank, div_tag_out.c}] = 1'b1;
     if (gm_issue) gh_vld_d = 1'b0;
-    if (div_out_valid) begin
-      rinv_vld_d[{div_tag_out.bank, div_tag_out.c}] = 1'b1;
-      // g_c: R_{c-1,c} itself for a zero diagonal, else a multiply.
-      if (div_tag_out.c != 4'd0) begin
-        if (div_tag_out.zd) begin
-          g_vld_d[{div_tag_out.bank, div_tag_out.c}] = 1'b1;
-        end else begin
-          gh_vld_d = 1'b1;
-          gh_e_d   = {div_tag_out.bank, div_tag_out.c};
-        end
-      end
+    if (off_arr && dm_ok) begin
+      gh_vld_d  = 1'b1;
+      gh_e_d    = {ra_rc_bank_q, ra_c_q};
+      gh_word_d = bn_data_i;
     end
     if (dm_out_valid && !dm_tag_out.zd) flags_d = flags_d | dm_status;
     if (dm_out_valid && !dm_tag_out.g) prod_d[dm_tag_out.c] = 1'b1;
@@ -553,17 +577,25 @@ module fga_bsub #(
       rp_k_d = rp_k_q - 4'd1;
       if (rp_k_q == 4'd0) rp_act_d = 1'b0;
     end
-    if (rd_diag && rc_off_q) begin
-      // R_{c-1,c}: g_c of this keyframe is not in yet.
-      g_vld_d[{rc_j_q[0], rc_c_q}] = 1'b0;
-      rc_off_d = 1'b0;
-    end else if (rd_diag) begin
+    if (rd_off) begin
+      ro_c_d = ro_c_q - 4'd1;
+      if (ro_c_q == 4'd1) begin
+        ro_c_d = 4'(N - 1);
+        if (ro_j_q == '0) begin
+          ro_act_d = 1'b0;
+        end else begin
+          // The next keyframe down, an inner one.
+          ro_j_d    = ro_j_q - KfBits'(1);
+          ro_base_d = ro_base_q - BnAddrBits'(fga_pkg::BN_STRIDE);
+          ro_last_d = 1'b0;
+        end
+      end
+    end
+    if (rd_diag) begin
       rinv_vld_d[{rc_j_q[0], rc_c_q}] = 1'b0;
-      rc_c_d   = rc_c_q - 4'd1;
-      rc_off_d = (rc_c_q != 4'd1);
+      rc_c_d = rc_c_q - 4'd1;
       if (rc_c_q == 4'd0) begin
-        rc_c_d   = 4'(N - 1);
-        rc_off_d = 1'b1;
+        rc_c_d = 4'(N - 1);
         if (rc_j_q == '0) begin
           rc_act_d = 1'b0;
         end else begin
@@ -624,7 +656,11 @@ module fga_bsub #(
           rc_base_d   = BnAddrBits'((32'(keyframes_i) - 32'd1) * fga_pkg::BN_STRIDE);
           rc_last_d   = 1'b1;
           rc_c_d      = 4'(N - 1);
-          rc_off_d    = 1'b1;
+          ro_act_d    = 1'b1;
+          ro_j_d      = keyframes_i - KfBits'(1);
+          ro_base_d   = BnAddrBits'((32'(keyframes_i) - 32'd1) * fga_pkg::BN_STRIDE);
+          ro_last_d   = 1'b1;
+          ro_c_d      = 4'(N - 1);
           rinv_vld_d  = '0;
           g_vld_d     = '0;
           for (int h = 0; h < 2; h++) begin
@@ -637,6 +673,7 @@ module fga_bsub #(
           if (keyframes_i == '0) begin
             sw_d        = SwFinish;
             rc_act_d    = 1'b0;
+            ro_act_d    = 1'b0;
           end else begin
             sw_d = SwDelta;
           end
@@ -708,11 +745,15 @@ module fga_bsub #(
       rc_base_q   <= '0;
       rc_last_q   <= 1'b0;
       rc_c_q      <= '0;
-      rc_off_q    <= 1'b0;
       rinv_vld_q  <= '0;
       g_vld_q     <= '0;
       gh_vld_q    <= 1'b0;
       gh_e_q      <= '0;
+      ro_act_q    <= 1'b0;
+      ro_j_q      <= '0;
+      ro_base_q   <= '0;
+      ro_last_q   <= 1'b0;
+      ro_c_q      <= '0;
       for (int h = 0; h < 2; h++) begin
         tp_q[h]      <= TpDone;
         tp_last_q[h] <= 1'b0;
@@ -759,11 +800,15 @@ module fga_bsub #(
       rc_base_q   <= rc_base_d;
       rc_last_q   <= rc_last_d;
       rc_c_q      <= rc_c_d;
-      rc_off_q    <= rc_off_d;
       rinv_vld_q  <= rinv_vld_d;
       g_vld_q     <= g_vld_d;
       gh_vld_q    <= gh_vld_d;
       gh_e_q      <= gh_e_d;
+      ro_act_q    <= ro_act_d;
+      ro_j_q      <= ro_j_d;
+      ro_base_q   <= ro_base_d;
+      ro_last_q   <= ro_last_d;
+      ro_c_q      <= ro_c_d;
       for (int h = 0; h < 2; h++) begin
         tp_q[h]      <= tp_d[h];
         tp_last_q[h] <= tp_last_d[h];
@@ -778,13 +823,13 @@ module fga_bsub #(
       end
       mul_q       <= mul_d;
       sub_q       <= sub_d;
-      ra_vld_q    <= rd_r || rd_diag;
+      ra_vld_q    <= rd_r || rd_off || rd_diag;
       ra_diag_q   <= !rd_r;
-      ra_off_q    <= !rd_r && rc_off_q;
+      ra_off_q    <= rd_off;
       ra_bank_q   <= j_q[0];
-      ra_rc_bank_q <= rc_j_q[0];
+      ra_rc_bank_q <= rd_off ? ro_j_q[0] : rc_j_q[0];
       ra_k_q      <= ra_k;
-      ra_c_q      <= rd_r ? rp_c_q : rc_c_q;
+      ra_c_q      <= rd_r ? rp_c_q : rd_off ? ro_c_q : rc_c_q;
       rb_vld_q    <= rd_tp;
       flags_q     <= flags_d;
       zdiag_q     <= zdiag_d;
@@ -803,13 +848,14 @@ module fga_bsub #(
     for (int p = 0; p < Pipes; p++)
       if (add_out_valid[p]) acc_q[add_tag_out[p]] <= add_result[p];
     if (div_out_valid) begin
-      rinv_q[{div_tag_out.bank, div_tag_out.c}] <= div_result;
+      rinv_q[{div_tag_out.bank, div_tag_out.c}] <= div_tag_out.zd ? fga_pkg::FP_ONE : div_result;
       rzd_q[{div_tag_out.bank, div_tag_out.c}]  <= div_tag_out.zd;
     end
     if (dm_out_valid && !dm_tag_out.g) dl_q[dm_tag_out.c] <= dm_value;
     // R_{c-1,c} as it arrives; g_c over it as it leaves the multiply.
-    if (ra_vld_q && ra_diag_q && ra_off_q) gq_q[{ra_rc_bank_q, ra_c_q}] <= bn_data_i;
-    if (dm_out_valid && dm_tag_out.g) gq_q[{dm_tag_out.bank, dm_tag_out.c}] <= dm_result;
+    if (dm_out_valid && dm_tag_out.g)
+      gq_q[{dm_tag_out.bank, dm_tag_out.c}] <= dm_tag_out.snan ? SNan : dm_result;
+    gh_word_q <= gh_word_d;
     dl_data_q <= dm_value;
   end
 
@@ -858,10 +904,10 @@ module fga_bsub #(
       for (int p = 0; p < Pipes; p++)
         for (int q = p + 1; q < Pipes; q++)
           if (mul_out_valid[p] && mul_out_valid[q]) assert (mul_tag_out[p] != mul_tag_out[q]);
-      // A g factor never waits behind another for the delta multiply.
-      if (div_out_valid && div_tag_out.c != 4'd0 && !div_tag_out.zd) assert (!gh_vld_q || gm_issue);
-      if (ra_vld_q && ra_diag_q && ra_off_q && dm_out_valid && dm_tag_out.g)
-        assert ({ra_rc_bank_q, ra_c_q} != {dm_tag_out.bank, dm_tag_out.c});
+      // An R_{c-1,c} never arrives while another waits for the delta multiply, and
+      // reaches it with its reciprocal in.
+      if (off_arr) assert (!gh_vld_q && rinv_vld_q[{ra_rc_bank_q, ra_c_q}]);
+      if (gm_issue) assert (!g_vld_q[gm_e]);
       // Two words never land on one accumulator together.
       for (int p = 0; p < Pipes; p++)
         for (int q = p + 1; q < Pipes; q++)

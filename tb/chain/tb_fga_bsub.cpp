@@ -303,7 +303,8 @@ void expectCorrect(const RunResult& r, int n) {
   EXPECT_TRUE(r.flags_ok) << "flags_o";
   EXPECT_TRUE(r.zero_diag_ok) << "zero_diag_o";
   EXPECT_EQ(std::uint64_t(r.cycles_o), r.cycles) << "cycles_o against the bench's count";
-  // Every word once: port A the R program's 105 and the 15 divisors of every keyframe,
+  // Every word once: port A the R program's 91, the g factors' 14 R_{c-1,c} and the 15
+  // divisors of every keyframe,
   // ports B and C the T words and d words of the 8 even and the 7 odd rows of every
   // keyframe (16 words a row; only d in the last keyframe).
   EXPECT_EQ(r.bad_addresses, 0) << "reads outside the Bayes-net memory";
@@ -408,6 +409,44 @@ TEST(ChainBsub, ZeroDiagonals) {
   EXPECT_TRUE(predict(c).zero_diag);
   // R_kk = 0 with acc != 0 would divide by zero: no dz, the divide is not done.
   EXPECT_EQ(r.flags_o & 8u, 0u);
+}
+
+TEST(ChainBsub, GFactorCorners) {
+  // The g term's corners: R_{c-1,c} non-finite or signed zero above a +-0 diagonal (its
+  // term is R_{c-1,c} * +0: a signalling NaN must still raise invalid, an Inf too), and
+  // a tiny diagonal whose reciprocal and g factor overflow.
+  auto c = randomConditionals(5, testSeed(25));
+  const float snan = fromBits(0x7FA00001u);
+  c[4].R[12 * kN + 13] = snan;       // last keyframe: sNaN above R_13,13 = +0
+  c[4].R[13 * kN + 13] = 0.0f;
+  c[3].R[6 * kN + 7] = -INFINITY;    // -Inf above R_7,7 = -0
+  c[3].R[7 * kN + 7] = -0.0f;
+  c[3].R[1 * kN + 2] = -0.0f;        // -0 above R_2,2 = +0
+  c[3].R[2 * kN + 2] = 0.0f;
+  c[2].R[4 * kN + 5] = fromBits(0x80000003u);  // a subnormal above +0
+  c[2].R[5 * kN + 5] = 0.0f;
+  c[2].R[9 * kN + 10] = NAN;         // a quiet NaN above a non-zero diagonal
+  c[1].R[3 * kN + 3] = 1.0e-39f;     // 1 / R overflows, and so does g_3
+  c[1].R[2 * kN + 3] = 2.0f;
+  c[0].R[13 * kN + 14] = snan;       // an sNaN above a non-zero diagonal: invalid at g
+  BsubBench b(testSeed(25));
+  const RunResult r = b.run(c);
+  expectCorrect(r, 5);
+  const Prediction p = predict(c);
+  EXPECT_TRUE(p.zero_diag);
+  EXPECT_NE(p.flags & 16u, 0u) << "the case should raise invalid";
+}
+
+TEST(ChainBsub, GFactorSignallingNanAboveZeroDiagonal) {
+  // Alone, so that its invalid flag is the only one: R_{c-1,c} * +0 of an sNaN raises
+  // invalid, whatever the g factor's path.
+  auto c = randomConditionals(3, testSeed(26));
+  c[1].R[9 * kN + 10] = fromBits(0x7F800001u);
+  c[1].R[10 * kN + 10] = -0.0f;
+  BsubBench b(testSeed(26));
+  const RunResult r = b.run(c);
+  expectCorrect(r, 3);
+  EXPECT_NE(predict(c).flags & 16u, 0u) << "the case should raise invalid";
 }
 
 TEST(ChainBsub, NonFiniteOverflowInvalid) {
