@@ -490,6 +490,19 @@ module fga_bsub #(
     dm_tag_in.c    = dm_ok ? c_q : gm_e[3:0];
   end
 
+  // A per-keyframe read program's next column: c down to c_end, then column 14 of the
+  // next keyframe down (an inner one), or done after keyframe 0:
+  // {active, keyframe, its base address, last keyframe, column}.
+  localparam int unsigned StepW = 1 + KfBits + BnAddrBits + 1 + 4;
+  function automatic logic [StepW-1:0] col_step(input logic [KfBits-1:0] j,
+                                                input logic [BnAddrBits-1:0] base,
+                                                input logic last, input logic [3:0] c,
+                                                input logic [3:0] c_end);
+    if (c != c_end) col_step = {1'b1, j, base, last, c - 4'd1};
+    else if (j == '0) col_step = {1'b0, j, base, last, 4'(N - 1)};
+    else col_step = {1'b1, j - KfBits'(1), base - BnAddrBits'(fga_pkg::BN_STRIDE), 1'b0, 4'(N - 1)};
+  endfunction
+
   // ---------------------------------------------------------------------------
   // Control
   // ---------------------------------------------------------------------------
@@ -577,34 +590,13 @@ module fga_bsub #(
       rp_k_d = rp_k_q - 4'd1;
       if (rp_k_q == 4'd0) rp_act_d = 1'b0;
     end
-    if (rd_off) begin
-      ro_c_d = ro_c_q - 4'd1;
-      if (ro_c_q == 4'd1) begin
-        ro_c_d = 4'(N - 1);
-        if (ro_j_q == '0) begin
-          ro_act_d = 1'b0;
-        end else begin
-          // The next keyframe down, an inner one.
-          ro_j_d    = ro_j_q - KfBits'(1);
-          ro_base_d = ro_base_q - BnAddrBits'(fga_pkg::BN_STRIDE);
-          ro_last_d = 1'b0;
-        end
-      end
-    end
+    if (rd_off)
+      {ro_act_d, ro_j_d, ro_base_d, ro_last_d, ro_c_d} =
+          col_step(ro_j_q, ro_base_q, ro_last_q, ro_c_q, 4'd1);
     if (rd_diag) begin
       rinv_vld_d[{rc_j_q[0], rc_c_q}] = 1'b0;
-      rc_c_d = rc_c_q - 4'd1;
-      if (rc_c_q == 4'd0) begin
-        rc_c_d = 4'(N - 1);
-        if (rc_j_q == '0) begin
-          rc_act_d = 1'b0;
-        end else begin
-          // The next keyframe down, an inner one.
-          rc_j_d    = rc_j_q - KfBits'(1);
-          rc_base_d = rc_base_q - BnAddrBits'(fga_pkg::BN_STRIDE);
-          rc_last_d = 1'b0;
-        end
-      end
+      {rc_act_d, rc_j_d, rc_base_d, rc_last_d, rc_c_d} =
+          col_step(rc_j_q, rc_base_q, rc_last_q, rc_c_q, 4'd0);
     end
     for (int h = 0; h < 2; h++) begin
       if (rd_tp[h]) begin
