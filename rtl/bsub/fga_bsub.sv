@@ -33,8 +33,8 @@
 // Port A (bn_*) serves the R program, then R_{c-1,c}, then the divisors, and pipe 0 takes
 // its products; ports B and C (tp_*[0], tp_*[1]) serve the T programs of the even and the
 // odd rows, pipes 1 and 2 their products. So a keyframe costs max(15 columns of 7 cycles
-// (a column c >= 8 waits for the c - 1 words of the previous column's R program), 128
-// words on port B, 120 on port A). An R product for row k waits until row k's T program
+// (a column c waits for the c + 1 words of the R program two columns up, the programs
+// one at a time), 128 words on port B, 120 on port A). An R product for row k waits until row k's T program
 // has read its last T word, the g term of row c - 1 until its T and R parts are in, and
 // the delta of column c for every term of acc_c, 1 / R_cc and g_c: the order per
 // accumulator is d, the T part in decreasing c, the R part in decreasing c, the g term.
