@@ -31,8 +31,13 @@ $(BUILD)/CMakeCache.txt: | $(BUILD)/.deps-ok
 
 configure: $(BUILD)/CMakeCache.txt
 
+# Verilator's CMake integration learns a model's new list of generated files only at the
+# next configure, so the first build after an RTL change that alters that list fails to
+# link; the second pass reconfigures and links (a real error fails both).
+CMAKE_BUILD = cmake --build $(BUILD) -j$(JOBS)
+RETRY = || { echo "make: building again, with Verilator's new file list"; $(CMAKE_BUILD)
 build: configure ## build the model, the Verilated benches and the netlists
-	cmake --build $(BUILD) -j$(JOBS)
+	$(CMAKE_BUILD) $(RETRY); }
 
 lint: deps ## Verilator -Wall lint of every top module in rtl/
 	@for top in $(TOPS); do \
@@ -89,12 +94,12 @@ bench: build ## benchmarks: FP unit throughput, the model per profile, the GTSAM
 	done
 
 bench-qr: configure ## QR engine sweep (NU x lanes x blocks in flight): qr_engine.json and .png
-	cmake --build $(BUILD) -j$(JOBS) --target bench_fga_qr_sweep
+	$(CMAKE_BUILD) --target bench_fga_qr_sweep $(RETRY) --target bench_fga_qr_sweep; }
 	$(BUILD)/bin/bench_fga_qr_sweep --out $(RESULTS)/qr_engine.json
 	$(PY) scripts/plot_qr.py --results $(RESULTS)
 
 model: configure ## build the golden model's CLI build/bin/fga-model
-	cmake --build $(BUILD) -j$(JOBS) --target fga-model
+	$(CMAKE_BUILD) --target fga-model $(RETRY) --target fga-model; }
 
 plots: model ## trajectory and per-keyframe error plots (PNG in build/results)
 	@for d in walking park kitti-gps; do \

@@ -22,7 +22,8 @@ endif()
 # The benches also simulate Yosys netlists of the RTL. verilate() reads its sources
 # when CMake configures, so the netlists are made then, and again when a source
 # changes (the sources are configure dependencies). fga_netlist(<out> <top> <kind>
-# [-set P V]... -- <sources>) queues one if it is missing or older than a source;
+# [-set P V]... -- <sources>) queues one if it is missing, older than a source or made
+# with other arguments;
 # fga_netlists_make() runs the queue at once, one Yosys process per netlist.
 set(FGA_NETLIST_QUEUE)
 function(fga_netlist out top kind)
@@ -30,8 +31,15 @@ function(fga_netlist out top kind)
   math(EXPR first "${sep} + 1")
   list(SUBLIST ARGN ${first} -1 srcs)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${srcs})
+  # The arguments it was made with (its parameters): a change remakes it too.
+  set(args_file ${out}.args)
+  set(prev_args "")
+  if(EXISTS ${args_file})
+    file(READ ${args_file} prev_args)
+  endif()
+  file(WRITE ${args_file} "${ARGN}")
   foreach(src ${srcs} ${PROJECT_SOURCE_DIR}/synth/netlist.sh)
-    if(NOT EXISTS ${out} OR ${src} IS_NEWER_THAN ${out})
+    if(NOT EXISTS ${out} OR ${src} IS_NEWER_THAN ${out} OR NOT prev_args STREQUAL "${ARGN}")
       message(STATUS "Yosys ${kind} netlist of ${top}: queued")
       set(FGA_NETLIST_QUEUE ${FGA_NETLIST_QUEUE}
           COMMAND ${PROJECT_SOURCE_DIR}/synth/netlist.sh ${top} ${kind} ${out} ${ARGN}
@@ -90,7 +98,7 @@ fga_netlist(${FGA_QR_NETLIST} fga_qr_engine proc
             -set NU 2 -set Lanes 2 -set Contexts 2 -set Groups 1 -- ${FGA_QR_SRCS})
 set(FGA_TOP_NETLIST ${CMAKE_CURRENT_BINARY_DIR}/netlist/fga_top_proc.v)
 fga_netlist(${FGA_TOP_NETLIST} fga_top proc -set MaxKeyframes 8 -set MemWords 4096 -set NU 3
-            -set Lanes 2 -set Contexts 2 -- ${FGA_TOP_SRCS})
+            -set Lanes 2 -set Contexts 3 -- ${FGA_TOP_SRCS})
 fga_netlists_make()
 
 # --output-split-cfuncs/-ctrace: functions of at most 500 statements. Unsplit, the

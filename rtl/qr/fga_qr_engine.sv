@@ -447,14 +447,23 @@ module fga_qr_engine #(
 
   // Of the last two blocks loaded, the older one's Evaluate thread goes first while it
   // is eliminated (in a chain the younger block waits for the older one's rows).
+  // Each block's Evaluate lane alternates from one block loaded to the next (whatever
+  // context it takes), so that the two blocks of a chain read their pivots side by side.
   logic [CtxBits-1:0] ld_last_q, ld_prev_q, ev_prio;
+  logic [Contexts-1:0] ev_lane_q;
+  logic                lane_next_q;
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
-      ld_last_q <= '0;
-      ld_prev_q <= '0;
+      ld_last_q   <= '0;
+      ld_prev_q   <= '0;
+      ev_lane_q   <= '0;
+      lane_next_q <= 1'b0;
     end else if (ld_hdr) begin
-      ld_last_q <= ld_ctx;
-      ld_prev_q <= ld_last_q;
+      ld_last_q   <= ld_ctx;
+      ld_prev_q   <= ld_last_q;
+      lane_next_q <= ~lane_next_q;
+      for (int c = 0; c < Contexts; c++)
+        if (ld_ctx == CtxBits'(c)) ev_lane_q[c] <= lane_next_q;
     end
   end
   assign ev_prio = working[ld_prev_q] ? ld_prev_q : ld_last_q;
@@ -477,6 +486,7 @@ module fga_qr_engine #(
     .pat_i      (ev_pat),
     .pend_i     (pend_flat),
     .prio_i     (ev_prio),
+    .lane_i     (ev_lane_q),
     .q_k_o      (ev_q_k),
     .q_ready_i  (ev_q_ready),
     .q_rows_i   (ev_q_rows),
@@ -505,7 +515,7 @@ module fga_qr_engine #(
   );
 
   always_ff @(posedge clk_i) begin
-    // The two lanes' threads are of different contexts: never one address.
+    // A context's thread issues on one lane: the two lanes never write one address.
     for (int l = 0; l < 2; l++)
       if (ev_v_we[l]) vbuf_q[ev_v_addr[l*(CtxBits+7) +: CtxBits+7]] <= ev_v_data[l*32 +: 32];
   end

@@ -26,12 +26,13 @@
 // path starts at once, the announcement follows the copy), a rejected one sends the
 // thread over S again with today's sum of squares.
 //
-// Two lanes (one when Threads = 1): thread t issues on lane t mod 2, each with its own
-// read port and v-buffer write port, so two threads' pivot reads go side by side. On
+// Two lanes (one when Threads = 1): thread t issues on lane lane_i[t] (its block's, which
+// the engine alternates from one block loaded to the next), each with its own read port
+// and v-buffer write port, so two consecutive blocks' pivot reads go side by side. On
 // each lane one operation issues per cycle (the thread prio_i first, then a tree add
 // before a read, the lowest-numbered thread first), with the Update units' readiness
-// rules (fga_qr_update); the lane's partial banks t / 2 (the sums of squares) and
-// TpL + t / 2 (q) are the thread's. Each thread has a stream machine (reads, trees, the
+// rules (fga_qr_update); the lane's partial banks t (the sums of squares) and
+// Threads + t (q) are the thread's. Each thread has a stream machine (reads, trees, the
 // announcement) and a scalar machine (square root to publication), so that a kept d
 // starts the scalar path while S is still being copied. The scalar machine has its own
 // multiply (x_0 * alpha) and add (v_0, then s - x_0 * alpha) beside the lanes, so it
@@ -44,8 +45,7 @@ module fga_qr_evaluate #(
   parameter bit          Downdate = fga_pkg::QR_DOWNDATE,
   // Derived; leave at their defaults.
   parameter int unsigned TBits   = (Threads > 1) ? $clog2(Threads) : 1,
-  parameter int unsigned ELanes  = (Threads > 1) ? 2 : 1,         // lanes
-  parameter int unsigned TpL     = (Threads + ELanes - 1) / ELanes  // threads per lane
+  parameter int unsigned ELanes  = (Threads > 1) ? 2 : 1          // lanes
 ) (
   input  logic                 clk_i,
   input  logic                 rst_ni,
@@ -61,6 +61,7 @@ module fga_qr_evaluate #(
   input  logic [63:0]          pat_i,    // the column's pattern: rows outside read as +0
   input  logic [Threads*64-1:0] pend_i,  // per context: rows whose update has not landed
   input  logic [TBits-1:0]     prio_i,   // the thread that goes first (the oldest block)
+  input  logic [Threads-1:0]   lane_i,   // per context: the lane its block issues on
   // Down-dating, per context: column k + 1 (k = its pivot) has reflection k - 1 landed,
   // and its rows k .. that may be non-zero
   output logic [Threads*6-1:0]  q_k_o,      // each thread's pivot k
@@ -107,7 +108,7 @@ module fga_qr_evaluate #(
   localparam logic [3:0] ReadyAdd  = 4'(fga_pkg::QR_MUL_LAT + 1);
   localparam int unsigned K        = fga_pkg::QR_K;
   localparam int unsigned KBits    = fga_pkg::QR_KBITS;
-  localparam int unsigned Banks    = 2 * TpL;  // per lane: sums of squares, then q
+  localparam int unsigned Banks    = 2 * Threads;  // per lane: sums of squares, then q
   localparam int unsigned LBBits   = (Banks > 1) ? $clog2(Banks) : 1;
 
   // Stream phases (ph_q: reads, trees, the announcement) and scalar phases (sc_q: square
@@ -184,8 +185,14 @@ module fga_qr_evaluate #(
 `endif
   end
 
-  // Partial 0 of every bank of each lane: thread t's sums in lane t mod ELanes, bank
-  // t / ELanes, its q in bank TpL + t / ELanes.
+  // Each thread's lane (lane_i: the engine alternates it from one block loaded to the
+  // next, so that the two blocks of a chain read side by side whatever their contexts).
+  logic ln [Threads];
+  always_comb
+    for (int t = 0; t < Threads; t++) ln[t] = (ELanes > 1) ? lane_i[t] : 1'b0;
+
+  // Partial 0 of every bank of each lane: thread t's sums in bank t of its lane, its q in
+  // bank Threads + t.
   logic [ELanes*Banks*32-1:0] lane_acc0;
   logic [Threads*32-1:0]    acc0, acc0_q;  // by thread: the sum of squares, q
 
@@ -289,9 +296,9 @@ module fga_qr_evaluate #(
         ETree, EQTree: begin
           op[t]  = fga_pkg::LaneTree;
           can[t] = rdy_q[b*K + 32'(qa[t])] <= 4'd1 && rdy_q[b*K + 32'(qb[t])] <= 4'd1 &&
-                   !addhist_q[t % ELanes][MulSlack-1];
+                   !addhist_q[ln[t]][MulSlack-1];
           add_wait[t] = rdy_q[b*K + 32'(qa[t])] <= 4'd1 && rdy_q[b*K + 32'(qb[t])] <= 4'd1 &&
-                        addhist_q[t % ELanes][MulSlack-1];
+                        addhist_q[ln[t]][MulSlack-1];
         end
         default: ;
       endcase
@@ -326,18 +333,18 @@ module fga_qr_evaluate #(
       logic hold_all, hold_other, prio_here;
       go[l] = 1'b0;     who[l] = '0;
       v0_go[l] = 1'b0;  v0_who[l] = '0;
-      prio_here  = 32'(prio_i) % ELanes == l;
+      prio_here  = 32'(ln[prio_i]) == l;
       hold_all   = prio_here && (v0_ready[prio_i] || add_wait[prio_i]);
       hold_other = 1'b0;
       for (int t = 0; t < Threads; t++)
-        if (t % ELanes == l && (v0_ready[t] || add_wait[t])) hold_other = 1'b1;
+        if (32'(ln[t]) == l && (v0_ready[t] || add_wait[t])) hold_other = 1'b1;
       for (int t = Threads - 1; t >= 0; t--) begin
-        if (t % ELanes == l && can[t] && rd[t] && !hold_other) begin
+        if (32'(ln[t]) == l && can[t] && rd[t] && !hold_other) begin
           go[l] = 1'b1; who[l] = TBits'(t);
         end
       end
       for (int t = Threads - 1; t >= 0; t--) begin
-        if (t % ELanes == l && can[t] && !rd[t]) begin
+        if (32'(ln[t]) == l && can[t] && !rd[t]) begin
           go[l] = 1'b1; who[l] = TBits'(t);
         end
       end
@@ -345,7 +352,7 @@ module fga_qr_evaluate #(
         go[l] = 1'b1; who[l] = prio_i;
       end
       for (int t = Threads - 1; t >= 0; t--)
-        if (t % ELanes == l && v0_ready[t]) begin v0_go[l] = 1'b1; v0_who[l] = TBits'(t); end
+        if (32'(ln[t]) == l && v0_ready[t]) begin v0_go[l] = 1'b1; v0_who[l] = TBits'(t); end
       // v_0 goes into the v buffer only in a cycle without a copy on its port.
       if (copy_now[l]) v0_go[l] = 1'b0;
     end
@@ -410,7 +417,7 @@ module fga_qr_evaluate #(
   logic [Threads-1:0] g_hit;
   always_comb begin
     for (int t = 0; t < Threads; t++)
-      g_hit[t] = g_valid[t % ELanes] && g_t[t % ELanes] == TBits'(t);
+      g_hit[t] = g_valid[ln[t]] && g_t[ln[t]] == TBits'(t);
   end
 
   always_comb begin
@@ -443,7 +450,7 @@ module fga_qr_evaluate #(
       sc_d[t]   = sc_q[t];
       rem_d[t]  = rem_q[t];
       step_d[t] = step_q[t];
-      if (go[t % ELanes] && who[t % ELanes] == TBits'(t)) begin
+      if (go[ln[t]] && who[ln[t]] == TBits'(t)) begin
         unique case (ph_q[t])
           EInit: begin
             ph_d[t] = (rem_q[t] == 64'd0) ? ETree : EDot;  // a residual without rows
@@ -485,7 +492,7 @@ module fga_qr_evaluate #(
       end
       // Down-dating: the guard's decision; the copy done, announce (kept) or sum S.
       if (g_hit[t]) begin
-        if (g_keep[t % ELanes]) begin
+        if (g_keep[ln[t]]) begin
           keep_d[t] = 1'b1;
           sc_d[t]   = ESqrt;
         end else begin
@@ -529,8 +536,8 @@ module fga_qr_evaluate #(
       if (div_out && div_tag == TBits'(t)) sc_d[t] = EPub;
       if (pub_go && pub_who == TBits'(t)) sc_d[t] = EIdle;
       if (v0_hit[t]) v0_pend_d[t] = 1'b1;
-      if (iss_valid_q[t % ELanes] && iss_rd_q[t % ELanes] && iss_t_q[t % ELanes] == TBits'(t) &&
-          iss_kind_q[t % ELanes] != RdQ && iss_row_q[t % ELanes] == k_q[t])
+      if (iss_valid_q[ln[t]] && iss_rd_q[ln[t]] && iss_t_q[ln[t]] == TBits'(t) &&
+          iss_kind_q[ln[t]] != RdQ && iss_row_q[ln[t]] == k_q[t])
         x0_have_d[t] = 1'b1;
       if (start_i && ctx_i == TBits'(t)) begin
         ph_d[t]      = EInit;
@@ -609,7 +616,7 @@ module fga_qr_evaluate #(
     end
   end
 
-  // Thread flags gathered at events below: the lane's (bank t / ELanes, q bank).
+  // Thread flags gathered at events below: the lane's (bank t, q bank).
   logic [Threads*5-1:0] thr_flags, thr_qflags;
 
   // Datapath and thread registers: not reset.
@@ -637,11 +644,11 @@ module fga_qr_evaluate #(
         // The flags of the q this pivot down-dates with are the block's from now on.
         unit_flags_q[t] <= start_dd[t] ? q_flags_q[t] : '0;
       end
-      if (iss_valid_q[t % ELanes] && iss_rd_q[t % ELanes] && iss_kind_q[t % ELanes] != RdQ &&
-          iss_t_q[t % ELanes] == TBits'(t) && iss_row_q[t % ELanes] == k_q[t])
-        x0_q[t] <= x[t % ELanes];
+      if (iss_valid_q[ln[t]] && iss_rd_q[ln[t]] && iss_kind_q[ln[t]] != RdQ &&
+          iss_t_q[ln[t]] == TBits'(t) && iss_row_q[ln[t]] == k_q[t])
+        x0_q[t] <= x[ln[t]];
       if (ph_q[t] == ECheck) sum_q[t] <= acc0[t*32 +: 32];
-      if (g_hit[t] && g_keep[t % ELanes]) sum_q[t] <= g_d[t % ELanes];
+      if (g_hit[t] && g_keep[ln[t]]) sum_q[t] <= g_d[ln[t]];
       if (ph_q[t] == EQLatch) begin
         q_next_q[t]  <= acc0_q[t*32 +: 32];
         q_nk_q[t]    <= k_q[t] + 6'd1;
@@ -656,7 +663,7 @@ module fga_qr_evaluate #(
       // the divide, whichever of them come back this cycle (two may).
       if (!(start_i && ctx_i == TBits'(t)))
         unit_flags_q[t] <= unit_flags_q[t] |
-            (g_hit[t] ? g_flags[t % ELanes] : 5'd0) |
+            (g_hit[t] ? g_flags[ln[t]] : 5'd0) |
             ((sqrt_out && sqrt_tag == TBits'(t)) ? sqrt_status : 5'd0) |
             (p_hit[t] ? smul_status : 5'd0) |
             ((v0_hit[t] || q_hit[t]) ? sadd_status : 5'd0) |
@@ -688,7 +695,7 @@ module fga_qr_evaluate #(
         copy_now[l] ? {iss_t_q[l], k_q[iss_t_q[l]][0], iss_row_q[l]}
                     : {v0_who[l], k_q[v0_who[l]][0], k_q[v0_who[l]]};
     assign v_data_o[l*32 +: 32] = copy_now[l] ? x[l] : v0_q[v0_who[l]];
-    assign bank = LBBits'(32'(iss_t_q[l]) / ELanes + (iss_bq_q[l] ? TpL : 0));
+    assign bank = LBBits'(32'(iss_t_q[l]) + (iss_bq_q[l] ? Threads : 0));
 
     fga_qr_lane #(
       .Banks     (Banks)
@@ -770,14 +777,21 @@ module fga_qr_evaluate #(
     end
   end
 
-  // Thread t's partial 0 and lane flags: lane t mod ELanes, bank t / ELanes; q bank TpL +
-  // t / ELanes.
+  // Thread t's partial 0 and lane flags: its lane's bank t; q bank Threads + t.
   always_comb begin
     for (int t = 0; t < Threads; t++) begin
-      acc0[t*32 +: 32]     = lane_acc0[((t % ELanes)*Banks + t / ELanes)*32 +: 32];
-      acc0_q[t*32 +: 32]   = lane_acc0[((t % ELanes)*Banks + TpL + t / ELanes)*32 +: 32];
-      thr_flags[t*5 +: 5]  = lane_flags[((t % ELanes)*Banks + t / ELanes)*5 +: 5];
-      thr_qflags[t*5 +: 5] = lane_flags[((t % ELanes)*Banks + TpL + t / ELanes)*5 +: 5];
+      acc0[t*32 +: 32]     = '0;
+      acc0_q[t*32 +: 32]   = '0;
+      thr_flags[t*5 +: 5]  = '0;
+      thr_qflags[t*5 +: 5] = '0;
+      for (int l = 0; l < ELanes; l++) begin
+        if (32'(ln[t]) == l) begin
+          acc0[t*32 +: 32]     = lane_acc0[(l*Banks + t)*32 +: 32];
+          acc0_q[t*32 +: 32]   = lane_acc0[(l*Banks + Threads + t)*32 +: 32];
+          thr_flags[t*5 +: 5]  = lane_flags[(l*Banks + t)*5 +: 5];
+          thr_qflags[t*5 +: 5] = lane_flags[(l*Banks + Threads + t)*5 +: 5];
+        end
+      end
     end
   end
   always_comb begin

@@ -20,9 +20,8 @@ target_link_libraries(fga-demo PRIVATE fga_top_vl)
 
 # The same bench on the Yosys proc netlist of a small configuration (what Yosys
 # understood of the RTL): 8 keyframes, 4,096 value words, engine NU 3 / Lanes 2 /
-# Contexts 2; made when CMake configures and again when the RTL changes.
-# The bench on the Yosys proc netlist of fga_top at 8 keyframes, NU 3, Lanes 2, Contexts 2
-# (tb/CMakeLists.txt's netlist section makes it).
+# Contexts 3; tb/CMakeLists.txt's netlist section makes it when CMake configures and
+# again when the RTL changes.
 add_executable(tb_fga_top_proc chain/tb_fga_top.cpp)
 target_include_directories(tb_fga_top_proc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/chain)
 target_link_libraries(tb_fga_top_proc PRIVATE fga_qr_tb)
