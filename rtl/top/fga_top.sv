@@ -7,7 +7,7 @@ module fga_top #(
   parameter int unsigned MemWords     = 32768,
   parameter int unsigned NU           = 3,
   parameter int unsigned Lanes        = 8,
-  parameter int unsigned Contexts     = 3,
+  parameter int unsigned Contexts     = 2,
   parameter int unsigned Groups       = 1
 ) (
   input  logic        clk_i,
