@@ -33,11 +33,12 @@ configure: $(BUILD)/CMakeCache.txt
 
 # Verilator's CMake integration learns a model's new list of generated files only at the
 # next configure, so the first build after an RTL change that alters that list fails to
-# link; the second pass reconfigures and links (a real error fails both).
+# link; the second pass reconfigures and links (a real error fails both). The first pass
+# keeps going (-k) so that every model is Verilated in it and the second pass finds them all.
 CMAKE_BUILD = cmake --build $(BUILD) -j$(JOBS)
 RETRY = || { echo "make: building again, with Verilator's new file list"; $(CMAKE_BUILD)
 build: configure ## build the model, the Verilated benches and the netlists
-	$(CMAKE_BUILD) $(RETRY); }
+	$(CMAKE_BUILD) -- -k $(RETRY); }
 
 lint: deps ## Verilator -Wall lint of every top module in rtl/
 	@for top in $(TOPS); do \

@@ -63,6 +63,7 @@ package fga_pkg;
   localparam int unsigned MUT_QR_TAG          = 22;  // output header carries another context's tag
   localparam int unsigned MUT_QR_EARLY_ROW    = 23;  // pivot row's term before v_0 is published
   localparam int unsigned MUT_QR_GUARD        = 24;  // down-dating's guard without its lower bound
+  localparam int unsigned MUT_QR_VLANE        = 25;  // a unit reads v from the other lane's buffer
   // Chain solver mutants (rtl/mem/, rtl/bsub/, rtl/top/).
   localparam int unsigned MUT_BSUB_ORDER      = 30;  // back substitution: T part in increasing c
   localparam int unsigned MUT_BSUB_STALE      = 31;  // back substitution: T part uses +0 for delta_{j+1}

@@ -114,10 +114,14 @@ def report(results, doc):
                   "between registers or ports (`ltp -noff` after deleting flip-flops and "
                   "DSPs). Not timed: Yosys gives no clock estimate." % json.load(open(sy)).get(
                       "tool", "synth_xilinx"), "",
-                  md_table(["module", "config", "LUT", "FF", "DSP48E1", "BRAM", "CARRY4",
-                            "logic levels"],
-                           [[m["name"], m["config"], m["lut"], m["ff"], m["dsp"], m["bram"],
-                             m["carry4"], m["logic_levels"]] for m in mods]), ""]
+                  "LUT: logic LUTs; LUT RAM: the LUT sites of distributed RAM (RAM64M "
+                  "and RAM32M take 4 each), which Vivado counts in its LUT total as "
+                  "\"LUT as Memory\".", "",
+                  md_table(["module", "config", "LUT", "LUT RAM", "FF", "DSP48E1", "BRAM",
+                            "CARRY4", "logic levels"],
+                           [[m["name"], m["config"], m["lut"], m.get("lut_as_memory", ""),
+                             m["ff"], m["dsp"], m["bram"], m["carry4"], m["logic_levels"]]
+                            for m in mods]), ""]
     qv = os.path.join(results, "qr_verify.json")
     if os.path.exists(qv):
         q = json.load(open(qv))
@@ -211,10 +215,11 @@ def report(results, doc):
             parts += ["## fga_top beside the paper (ICCAD 2022, Table 1, Zynq-7000 ZC706)", "",
                       "Ours: Yosys 0.23 `synth_xilinx -family xc7` (`make synth`), not Vivado; "
                       "the paper's figures are Vivado HLS on xc7z045.", "",
+                      "LUT is logic and memory (LUT RAM sites), as Vivado counts it.", "",
                       md_table(["design", "LUT", "FF", "BRAM", "DSP"],
                                [["paper (HLS)", 184990, 211895, 163, 473],
-                                ["fga_top %s" % t["config"], t["lut"], t["ff"], t["bram"],
-                                 t["dsp"]]]), ""]
+                                ["fga_top %s" % t["config"], t.get("lut_total", t["lut"]),
+                                 t["ff"], t["bram"], t["dsp"]]]), ""]
     models = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(results, "model_*.json")))]
     if models:
         parts += ["## Golden model, LM fixed-lag smoother (`make bench`, or "

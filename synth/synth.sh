@@ -98,20 +98,29 @@ for r in rows:
     name, config, stat, levels = r.split("|")
     cells = json.load(open(stat))["design"]["num_cells_by_type"]
     count = lambda *names: sum(v for k, v in cells.items() if any(k.startswith(n) for n in names))
+    # LUT sites of each Xilinx 7-series distributed RAM primitive (UG474, SLICEM).
+    lut_sites = lambda k: {"RAM32X1S": 1, "RAM64X1S": 1, "RAM32X1D": 2, "RAM64X1D": 2,
+                           "RAM128X1S": 2, "RAM128X1D": 4, "RAM256X1S": 4, "RAM32M": 4,
+                           "RAM64M": 4}.get(k, 0)
     mods.append({"name": name, "config": config,
                  "lut": count("LUT1", "LUT2", "LUT3", "LUT4", "LUT5", "LUT6"),
                  "ff": count("FD"), "dsp": count("DSP48"),
                  "bram": count("RAMB36") + 0.5 * count("RAMB18"),
                  "carry4": count("CARRY4"), "muxf7_f8": count("MUXF7", "MUXF8"),
                  "lutram": count("RAM32", "RAM64", "RAM128", "RAM256"),
+                 # LUT sites taken by LUT RAM (Vivado counts them in its LUT total, as
+                 # "LUT as Memory"); lut_total is what compares with a Vivado LUT figure.
+                 "lut_as_memory": sum(v * lut_sites(k) for k, v in cells.items()),
                  "logic_levels": int(levels) if levels else None})
+    mods[-1]["lut_total"] = mods[-1]["lut"] + mods[-1]["lut_as_memory"]
 redone = {(m["name"], m["config"]) for m in mods}
 mods = [m for m in earlier if (m["name"], m["config"]) not in redone] + mods
 json.dump({"tool": "Yosys 0.23 synth_xilinx -family xc7 -noiopad -noclkbuf -nosrl -nowidelut"
                    " (FP units -flatten; tops by the flow in their config)",
            "modules": mods}, open(out, "w"), indent=1)
 for m in mods:
-    print("%-12s %-20s LUT %5d  FF %5d  DSP %2d  CARRY4 %3d  levels %s" % (
-        m["name"], m["config"], m["lut"], m["ff"], m["dsp"], m["carry4"], m["logic_levels"]))
+    print("%-12s %-20s LUT %5d (+%d as memory)  FF %5d  DSP %2d  CARRY4 %3d  levels %s" % (
+        m["name"], m["config"], m["lut"], m.get("lut_as_memory", 0), m["ff"], m["dsp"],
+        m["carry4"], m["logic_levels"]))
 print("wrote", out)
 PY

@@ -14,10 +14,13 @@ set(FGA_CELLS_SIM_SYSTEM /usr/share/yosys/xilinx/cells_sim.v)
 set(FGA_CELLS_SIM ${CMAKE_CURRENT_BINARY_DIR}/netlist/cells_sim_no_carry4.v)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/netlist)
 execute_process(COMMAND sed "/^module CARRY4(/,/^endmodule/d" ${FGA_CELLS_SIM_SYSTEM}
-                OUTPUT_FILE ${FGA_CELLS_SIM} RESULT_VARIABLE rc)
+                OUTPUT_FILE ${FGA_CELLS_SIM}.new RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "could not filter ${FGA_CELLS_SIM_SYSTEM}")
 endif()
+# Rewritten only when it changes: every xc7 netlist model depends on it, and a new
+# timestamp at each configure re-Verilated and recompiled them all.
+file(COPY_FILE ${FGA_CELLS_SIM}.new ${FGA_CELLS_SIM} ONLY_IF_DIFFERENT)
 # ---------------------------------------------------------------- Yosys netlists
 # The benches also simulate Yosys netlists of the RTL. verilate() reads its sources
 # when CMake configures, so the netlists are made then, and again when a source

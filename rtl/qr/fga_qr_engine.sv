@@ -116,8 +116,11 @@ module fga_qr_engine #(
   logic [31:0] sl_beta_q [Contexts*2];
   logic        sl_null_q [Contexts*2];
 
-  // v buffers, {context, slot, row}: written by the Evaluate unit, read by the units.
-  logic [31:0] vbuf_q [2**(CtxBits+7)];
+  // v buffers, {context, slot, row}, one per Evaluate lane: lane l's is written by lane l
+  // alone (a context's thread issues on its block's lane, ev_lane_q), so each has one
+  // write port and maps to LUT RAM; a unit reads the one of its job's context's lane.
+  // (One buffer written by both lanes was 8,192 flip-flops and their muxes at Contexts 2.)
+  logic [NU*32-1:0] vbuf_rd [2];
 
   logic [31:0] cycles_q, blocks_q, lane_busy_q;
 
@@ -514,10 +517,14 @@ module fga_qr_engine #(
     .out_flags_o(ev_out_flags)
   );
 
-  always_ff @(posedge clk_i) begin
-    // A context's thread issues on one lane: the two lanes never write one address.
-    for (int l = 0; l < 2; l++)
-      if (ev_v_we[l]) vbuf_q[ev_v_addr[l*(CtxBits+7) +: CtxBits+7]] <= ev_v_data[l*32 +: 32];
+  for (genvar l = 0; l < 2; l++) begin : g_vbuf
+    logic [31:0] mem_q [2**(CtxBits+7)];
+    always_ff @(posedge clk_i) begin
+      if (ev_v_we[l]) mem_q[ev_v_addr[l*(CtxBits+7) +: CtxBits+7]] <= ev_v_data[l*32 +: 32];
+    end
+    for (genvar u = 0; u < NU; u++) begin : g_read
+      assign vbuf_rd[l][u*32 +: 32] = mem_q[u_v_addr[u]];
+    end
   end
 
   // ---------------------------------------------------------------------------
@@ -677,6 +684,19 @@ module fga_qr_engine #(
       end
     end
 
+    // v from the buffer of the lane that the job's context issues on.
+    logic        v_lane;
+    logic [31:0] v_data;
+    always_comb begin
+      v_lane = 1'b0;
+      for (int c = 0; c < Contexts; c++)
+        if (u_v_addr[u][CtxBits+6:7] == CtxBits'(c)) v_lane = ev_lane_q[c];
+`ifdef FGA_MUTANTS
+      if (mutant == fga_pkg::MUT_QR_VLANE) v_lane = !v_lane;
+`endif
+    end
+    assign v_data = v_lane ? vbuf_rd[1][u*32 +: 32] : vbuf_rd[0][u*32 +: 32];
+
     fga_qr_update #(
       .Lanes  (Lanes),
       .NCols  (NCols),
@@ -699,7 +719,7 @@ module fga_qr_engine #(
       .job_lane_en_i (job_lane_en[u]),
       .job_lane_col_i(job_lane_col[u]),
       .v_addr_o      (u_v_addr[u]),
-      .v_data_i      (vbuf_q[u_v_addr[u]]),
+      .v_data_i      (v_data),
       .rd_addr_o     (unit_rd_addr[u]),
       .rd_data_i     (rd_data),
       .rd_present_i  (rd_present),
