@@ -64,6 +64,7 @@ package fga_pkg;
   localparam int unsigned MUT_QR_EARLY_ROW    = 23;  // pivot row's term before v_0 is published
   localparam int unsigned MUT_QR_GUARD        = 24;  // down-dating's guard without its lower bound
   localparam int unsigned MUT_QR_VLANE        = 25;  // a unit reads v from the other lane's buffer
+  localparam int unsigned MUT_QR_PRED_LAG     = 26;  // an early job reads a row a cycle before it lands
   // Chain solver mutants (rtl/mem/, rtl/bsub/, rtl/top/).
   localparam int unsigned MUT_BSUB_ORDER      = 30;  // back substitution: T part in increasing c
   localparam int unsigned MUT_BSUB_STALE      = 31;  // back substitution: T part uses +0 for delta_{j+1}
@@ -83,6 +84,10 @@ package fga_pkg;
   // model's acceleratorOrder() and the benches' qrEngineOrder() follow this switch.
   localparam bit          QR_DOWNDATE  = 1'b1;
   localparam int unsigned QR_GUARD_SHIFT = 1;  // kDowndateGuardShift
+  // The early pivot job (docs/architecture.md): reflection k's job holding column k + 1
+  // starts before the announcement and reads each row once reflection k - 1's write of it
+  // and the v row have landed. A schedule only: every result word is the same.
+  localparam bit          QR_EARLY_PIVOT = 1'b1;
   localparam int unsigned QR_KBITS     = $clog2(QR_K);  // partial index width
   localparam int unsigned QR_ROW_BITS  = 6;   // row index; MaxRows <= 64
   localparam int unsigned QR_COL_BITS  = 6;   // column index and count; MaxCols <= 32

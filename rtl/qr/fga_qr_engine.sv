@@ -61,6 +61,7 @@ module fga_qr_engine #(
   localparam int unsigned CtxBits  = $clog2(Contexts);
   localparam logic [63:0] RowMask  = (MaxRows >= 64) ? '1 : (64'd1 << MaxRows) - 64'd1;
   localparam bit          Downdate = fga_pkg::QR_DOWNDATE;  // norm down-dating (fga_qr_evaluate)
+  localparam bit          EarlyPivot = fga_pkg::QR_EARLY_PIVOT;  // the early pivot job
   localparam int unsigned ColBits  = $clog2(MaxCols);
   localparam int unsigned AddrBits = CtxBits + 6;
   localparam int unsigned UPG      = NU / Groups;                 // units per group
@@ -102,6 +103,9 @@ module fga_qr_engine #(
   logic [5:0]  applied_d [NEntries];
   logic        busy_q [NEntries];
   logic        busy_d [NEntries];
+  logic        ebusy_q [NEntries];  // in an early job too (beside its job of the reflection before)
+  logic        ebusy_d [NEntries];
+  logic        epick [NEntries];    // taken by an early pivot job in this cycle
   logic [31:0] alpha_q [NEntries];
 
   // Reflection slots, index ctx * 2 + (k mod 2).
@@ -115,6 +119,12 @@ module fga_qr_engine #(
   logic [63:0] sl_s_q [Contexts*2];
   logic [31:0] sl_beta_q [Contexts*2];
   logic        sl_null_q [Contexts*2];
+  // Started: the Evaluate unit's pass is on (S known, v being copied), not yet announced;
+  // the early pivot job may go. vrow: the rows of x already in the v buffer.
+  logic        sl_pre_q [Contexts*2];
+  logic        sl_pre_d [Contexts*2];
+  logic [63:0] sl_vrow_q [Contexts*2];
+  logic [63:0] sl_vrow_d [Contexts*2];
 
   // v buffers, {context, slot, row}, one per Evaluate lane: lane l's is written by lane l
   // alone (a context's thread issues on its block's lane, ev_lane_q), so each has one
@@ -534,6 +544,7 @@ module fga_qr_engine #(
   logic                     job_valid [NU];
   logic [CtxBits-1:0]       job_ctx [NU];
   logic                     job_slot [NU];
+  logic                     job_early [NU];
   logic [Lanes-1:0]         job_lane_en [NU];
   logic [Lanes*LocBits-1:0] job_lane_col [NU];
   logic                     u_done [NU];
@@ -562,14 +573,19 @@ module fga_qr_engine #(
   end
 
   // The slots as the Update units see them, {context, k mod 2}, padded to a power of two.
-  logic [2**(CtxBits+1)-1:0]    slot_v0_flat, slot_pub_flat, slot_hold_flat;
+  logic [2**(CtxBits+1)-1:0]    slot_v0_flat, slot_pub_flat, slot_hold_flat, slot_null_flat;
   logic [2**(CtxBits+1)*32-1:0] slot_beta_flat;
+  logic [2**(CtxBits+1)*64-1:0] slot_vrow_flat;
   always_comb begin
     slot_v0_flat   = '0;
     slot_pub_flat  = '0;
     slot_hold_flat = '0;
+    slot_null_flat = '0;
     slot_beta_flat = '0;
+    slot_vrow_flat = '0;
     for (int e = 0; e < Contexts * 2; e++) begin
+      slot_null_flat[e]          = sl_null_q[e];
+      slot_vrow_flat[e*64 +: 64] = sl_vrow_q[e];
       slot_v0_flat[e]           = sl_v0_q[e];
       slot_hold_flat[e]         = ev_q_hold[e];
       slot_pub_flat[e]          = sl_valid_q[e];
@@ -583,7 +599,7 @@ module fga_qr_engine #(
     localparam int unsigned NCols = (MaxCols - LU + UPG - 1) / UPG;
     logic [NColsMax-1:0] cand;
     logic [3:0]          lane_lim;  // the job's lanes (the bench's run-time limit)
-    logic                found, found_pivot;
+    logic                found, found_pivot, found_early;
     logic [CtxBits-1:0]  ctx;
     logic                slot;
     assign lane_lim = (lane_limit_i == 4'd0 || 32'(lane_limit_i) > Lanes) ? 4'(Lanes) :
@@ -595,6 +611,7 @@ module fga_qr_engine #(
       logic [5:0]          ncs;
       found       = 1'b0;
       found_pivot = 1'b0;
+      found_early = 1'b0;
       ctx         = '0;
       slot        = 1'b0;
       cand        = '0;
@@ -640,6 +657,37 @@ module fga_qr_engine #(
           end
         end
       end
+      // Else the early pivot job ("The early pivot job", docs/architecture.md): reflection
+      // k's job holding column k + 1 while the reflection is not yet announced and the
+      // unit's other thread still applies reflection k - 1 to that column. It takes that
+      // job's columns that have a term in S_k (their pattern then includes S_{k-1}) and
+      // the unit's columns already at k; it reads each row once it has landed.
+      for (int c = 0; c < Contexts; c++) begin
+        for (int s = 0; s < 2; s++) begin
+          logic       base, pc, fc, eprev;
+          cs    = '0;
+          piv   = 1'b0;
+          eprev = (sl_s_q[c*2+s] & sl_s_q[c*2 + 1 - s]) != 64'd0;
+          for (int i = 0; i < NColsMax; i++) begin
+            if (EarlyPivot && LU + i * UPG < MaxCols && c % Groups == GU) begin
+              base = working[c] && sl_pre_q[c*2+s] && loaded[c][LU + i*UPG] &&
+                     6'(LU + i * UPG) < cols_of[c] && 6'(LU + i * UPG) > sl_k_q[c*2+s];
+              pc   = busy_q[c*MaxCols + LU + i*UPG] && !ebusy_q[c*MaxCols + LU + i*UPG] &&
+                     applied_q[c*MaxCols + LU + i*UPG] == sl_k_q[c*2+s] - 6'd1 &&
+                     (term[c*2+s][LU + i*UPG] || eprev);
+              fc   = !busy_q[c*MaxCols + LU + i*UPG] &&
+                     applied_q[c*MaxCols + LU + i*UPG] == sl_k_q[c*2+s] &&
+                     term[c*2+s][LU + i*UPG];
+              cs[i] = base && (pc || fc);
+              if (base && pc && 6'(LU + i * UPG) == sl_k_q[c*2+s] + 6'd1) piv = 1'b1;
+            end
+          end
+          if (piv && !found) begin
+            {found, found_pivot, found_early} = 3'b111;
+            {ctx, slot, cand} = {CtxBits'(c), s[0], cs};
+          end
+        end
+      end
     end
 
     // Lane l takes the l-th candidate (constant indices only: a prefix count).
@@ -664,6 +712,7 @@ module fga_qr_engine #(
     end
 
     assign job_valid[u] = found && job_ready[u];
+    assign job_early[u] = found_early;
     assign job_s_of[u]  = sl_s_q[32'(ctx)*2 + 32'(slot)];
     assign job_ctx[u]   = ctx;
     assign job_slot[u]  = slot;
@@ -708,6 +757,7 @@ module fga_qr_engine #(
       .job_ready_o   (job_ready[u]),
       .job_valid_i   (job_valid[u]),
       .job_pivot_i   (found_pivot),
+      .job_early_i   (found_early),
       .job_ctx_i     (ctx),
       .job_slot_i    (slot),
       .job_k_i       (sl_k_q[32'(ctx)*2 + 32'(slot)]),
@@ -716,6 +766,8 @@ module fga_qr_engine #(
       .slot_pub_i    (slot_pub_flat),
       .slot_hold_i   (slot_hold_flat),
       .slot_beta_i   (slot_beta_flat),
+      .slot_null_i   (slot_null_flat),
+      .slot_vrow_i   (slot_vrow_flat),
       .job_lane_en_i (job_lane_en[u]),
       .job_lane_col_i(job_lane_col[u]),
       .v_addr_o      (u_v_addr[u]),
@@ -994,7 +1046,7 @@ module fga_qr_engine #(
     for (int c = 0; c < Contexts; c++) begin
       for (int j = 0; j < MaxCols; j++) begin
         logic [5:0]  k;
-        logic        sv, skip, sn, st;
+        logic        sv, skip, sn, st, done;
         k    = applied_q[c*MaxCols + j];
         // The slot of the column's next reflection.
         sv   = k[0] ? (sl_valid_q[c*2+1] && sl_k_q[c*2+1] == k) : (sl_valid_q[c*2] && sl_k_q[c*2] == k);
@@ -1005,19 +1057,28 @@ module fga_qr_engine #(
         pat_d[c*MaxCols + j]     = pat_q[c*MaxCols + j];
         applied_d[c*MaxCols + j] = k;
         busy_d[c*MaxCols + j]    = busy_q[c*MaxCols + j];
+        ebusy_d[c*MaxCols + j]   = ebusy_q[c*MaxCols + j];
         if (skip) applied_d[c*MaxCols + j] = k + 6'd1;
-        if (job_valid[unit_of(c, 6'(j))] && job_ctx[unit_of(c, 6'(j))] == CtxBits'(c) &&
-            u_pick[unit_of(c, 6'(j))][local_of(6'(j))])
-          busy_d[c*MaxCols + j] = 1'b1;
-        if (u_done[unit_of(c, 6'(j))] && u_done_ctx[unit_of(c, 6'(j))] == CtxBits'(c) &&
-            u_done_cols[unit_of(c, 6'(j))][local_of(6'(j))]) begin
+        done = u_done[unit_of(c, 6'(j))] && u_done_ctx[unit_of(c, 6'(j))] == CtxBits'(c) &&
+               u_done_cols[unit_of(c, 6'(j))][local_of(6'(j))];
+        if (done) begin
+          // A column in an early job too stays busy: that job is its next.
           applied_d[c*MaxCols + j] = k + 6'd1;
-          busy_d[c*MaxCols + j]    = 1'b0;
+          busy_d[c*MaxCols + j]    = ebusy_q[c*MaxCols + j];
+          ebusy_d[c*MaxCols + j]   = 1'b0;
           pat_d[c*MaxCols + j]     = pat_q[c*MaxCols + j] | u_done_s[unit_of(c, 6'(j))];
+        end
+        epick[c*MaxCols + j] = 1'b0;
+        if (job_valid[unit_of(c, 6'(j))] && job_ctx[unit_of(c, 6'(j))] == CtxBits'(c) &&
+            u_pick[unit_of(c, 6'(j))][local_of(6'(j))]) begin
+          epick[c*MaxCols + j] = job_early[unit_of(c, 6'(j))];
+          if (busy_q[c*MaxCols + j] && !done) ebusy_d[c*MaxCols + j] = 1'b1;
+          else busy_d[c*MaxCols + j] = 1'b1;
         end
         if (ld_hdr && ld_ctx == CtxBits'(c)) begin
           applied_d[c*MaxCols + j] = 6'd0;
           busy_d[c*MaxCols + j]    = 1'b0;
+          ebusy_d[c*MaxCols + j]   = 1'b0;
         end
         if (ld_pat_we && ld_ctx == CtxBits'(c) && ld_col == 6'(j)) pat_d[c*MaxCols + j] = ld_pat;
         // Rows at or past MaxRows never exist (the loader rejects such patterns): their
@@ -1026,6 +1087,42 @@ module fga_qr_engine #(
       end
     end
   end
+
+  // An early pivot job of reflection epk_q (the context's pivot when it was given) holds
+  // column epk_q + 1: once the reflection is announced and the job before it on that
+  // column is done (its writes have all landed), its rows are the next pivot's pending
+  // rows (epiv_load; a null reflection's job writes nothing: none).
+  logic [Contexts-1:0] epiv_give, epiv_q, epiv_load, epiv_drop;
+  logic [5:0]          epk_q [Contexts];
+  always_comb begin
+    epiv_give = '0;
+    for (int u = 0; u < NU; u++)
+      for (int c = 0; c < Contexts; c++)
+        if (job_valid[u] && job_early[u] && job_ctx[u] == CtxBits'(c)) epiv_give[c] = 1'b1;
+    for (int c = 0; c < Contexts; c++) begin
+      logic [5:0] ek, japp;
+      logic       ann, pub;
+      ek   = epk_q[c];
+      japp = '0;
+      for (int j = 0; j < MaxCols; j++)
+        if (ek[ColBits-1:0] + ColBits'(1) == ColBits'(j)) japp = applied_q[c*MaxCols + j];
+      ann  = sl_ann_q[c*2 + 32'(ek[0])] || (ev_ann[c] && kev_q[c] == ek);
+      pub  = sl_valid_q[c*2 + 32'(ek[0])] && sl_k_q[c*2 + 32'(ek[0])] == ek;
+      epiv_drop[c] = epiv_q[c] && pub && sl_null_q[c*2 + 32'(ek[0])];
+      epiv_load[c] = epiv_q[c] && !epiv_drop[c] && (ann || pub) && japp == ek;
+    end
+  end
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) epiv_q <= '0;
+    else
+      for (int c = 0; c < Contexts; c++) begin
+        if (epiv_load[c] || epiv_drop[c] || (ld_hdr && ld_ctx == CtxBits'(c))) epiv_q[c] <= 1'b0;
+        if (epiv_give[c]) epiv_q[c] <= 1'b1;
+      end
+  end
+  always_ff @(posedge clk_i)
+    for (int c = 0; c < Contexts; c++)
+      if (epiv_give[c]) epk_q[c] <= kev_q[c];
 
   // Rows of each context's next pivot column whose update is still on its way: set
   // when the job holding that column is given out, cleared as its writes land.
@@ -1050,6 +1147,8 @@ module fga_qr_engine #(
           u_pick[unit_of(c, k + 6'd1)][local_of(k + 6'd1)] &&
           sl_ann_q[c*2 + 32'(k[0])] && job_slot[unit_of(c, k + 6'd1)] == k[0])
         pend_d[c] = job_s_of[unit_of(c, k + 6'd1)];
+      // The early pivot job has held column k + 1 since before the announcement (above).
+      if (epiv_load[c]) pend_d[c] = sl_s_q[c*2 + 32'(epk_q[c][0])];
       if (ld_hdr && ld_ctx == CtxBits'(c)) pend_d[c] = '0;
       // Only a pivot's reads wait on it: the residual reads a column that is done, while
       // column n_elim (never a pivot) may still take jobs.
@@ -1073,19 +1172,33 @@ module fga_qr_engine #(
         sl_valid_d[c*2+s] = sl_valid_q[c*2+s] && !taken;
         sl_ann_d[c*2+s]   = sl_ann_q[c*2+s];
         sl_v0_d[c*2+s]    = sl_v0_q[c*2+s];
+        sl_pre_d[c*2+s]   = sl_pre_q[c*2+s];
+        sl_vrow_d[c*2+s]  = sl_vrow_q[c*2+s];
+        for (int l = 0; l < 2; l++)
+          if (ev_v_we[l] && ev_v_addr[l*(CtxBits+7) + 6 +: CtxBits+1] == (CtxBits+1)'(c*2+s))
+            sl_vrow_d[c*2+s][ev_v_addr[l*(CtxBits+7) +: 6]] = 1'b1;
+        // (v_0 of the reflection two before, the slot's last, is not this one's.)
+        if (ev_start && !ev_residual && ev_ctx == CtxBits'(c) && ev_k[0] == s[0]) begin
+          sl_pre_d[c*2+s]  = EarlyPivot;
+          sl_vrow_d[c*2+s] = '0;
+          sl_v0_d[c*2+s]   = 1'b0;
+        end
         if (ev_ann[c] && kev_q[c][0] == s[0]) begin
           sl_ann_d[c*2+s] = 1'b1;
           sl_v0_d[c*2+s]  = 1'b0;
+          sl_pre_d[c*2+s] = 1'b0;
         end
         if (ev_v0[c] && kev_q[c][0] == s[0]) sl_v0_d[c*2+s] = 1'b1;
         if (ev_pub && ev_out_ctx == CtxBits'(c) && ev_out_slot == s[0]) begin
           sl_valid_d[c*2+s] = 1'b1;
           sl_ann_d[c*2+s]   = 1'b0;
+          sl_pre_d[c*2+s]   = 1'b0;
         end
         if (ld_hdr && ld_ctx == CtxBits'(c)) begin
           sl_valid_d[c*2+s] = 1'b0;
           sl_ann_d[c*2+s]   = 1'b0;
           sl_v0_d[c*2+s]    = 1'b0;
+          sl_pre_d[c*2+s]   = 1'b0;
         end
       end
     end
@@ -1101,11 +1214,14 @@ module fga_qr_engine #(
       for (int e = 0; e < NEntries; e++) begin
         applied_q[e] <= '0;
         busy_q[e]    <= 1'b0;
+        ebusy_q[e]   <= 1'b0;
       end
       for (int s = 0; s < Contexts * 2; s++) begin
         sl_valid_q[s] <= 1'b0;
         sl_ann_q[s]   <= 1'b0;
         sl_v0_q[s]    <= 1'b0;
+        sl_pre_q[s]   <= 1'b0;
+        sl_vrow_q[s]  <= '0;
       end
       for (int c = 0; c < Contexts; c++) pend_q[c] <= '0;
       cycles_q    <= '0;
@@ -1120,11 +1236,14 @@ module fga_qr_engine #(
       for (int e = 0; e < NEntries; e++) begin
         applied_q[e] <= applied_d[e];
         busy_q[e]    <= busy_d[e];
+        ebusy_q[e]   <= ebusy_d[e];
       end
       for (int s = 0; s < Contexts * 2; s++) begin
         sl_valid_q[s] <= sl_valid_d[s];
         sl_ann_q[s]   <= sl_ann_d[s];
         sl_v0_q[s]    <= sl_v0_d[s];
+        sl_pre_q[s]   <= sl_pre_d[s];
+        sl_vrow_q[s]  <= sl_vrow_d[s];
       end
       for (int c = 0; c < Contexts; c++) pend_q[c] <= pend_d[c];
       cycles_q <= cycles_q + 32'd1;
@@ -1229,6 +1348,12 @@ module fga_qr_engine #(
       sl_beta_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)] <= ev_out_beta;
       sl_null_q[32'(ev_out_ctx)*2 + 32'(ev_out_slot)] <= ev_out_null;
     end
+    // A started pivot's rows and k, for the early pivot job (the slot is free then).
+    if (EarlyPivot && ev_start && !ev_residual) begin
+      sl_k_q[32'(ev_ctx)*2 + 32'(ev_k[0])]    <= ev_k;
+      sl_s_q[32'(ev_ctx)*2 + 32'(ev_k[0])]    <= ev_rows & RowMask;
+      sl_null_q[32'(ev_ctx)*2 + 32'(ev_k[0])] <= 1'b0;
+    end
     // An announced reflection's rows and k, for the early jobs (never a null one).
     for (int c = 0; c < Contexts; c++) begin
       if (ev_ann[c]) begin
@@ -1273,8 +1398,8 @@ module fga_qr_engine #(
       in_work[c]        = working[c];
       in_load[c]        = cst_q[c] == CtxLoad;
       may_write[c]      = working[c] || cst_q[c] == CtxDrain;
-      slot_valid[c*2]   = sl_valid_q[c*2] || sl_ann_q[c*2];
-      slot_valid[c*2+1] = sl_valid_q[c*2+1] || sl_ann_q[c*2+1];
+      slot_valid[c*2]   = sl_valid_q[c*2] || sl_ann_q[c*2] || sl_pre_q[c*2];
+      slot_valid[c*2+1] = sl_valid_q[c*2+1] || sl_ann_q[c*2+1] || sl_pre_q[c*2+1];
     end
   end
   for (genvar u = 0; u < NU; u++) begin : g_job_checks
@@ -1294,8 +1419,11 @@ module fga_qr_engine #(
     end else begin
       for (int c = 0; c < Contexts; c++) begin
         for (int j = 0; j < MaxCols; j++) begin
-          if (busy_q[c*MaxCols + j])
+          // (An early pivot job may take it in the cycle its job ends.)
+          if (busy_q[c*MaxCols + j] && !ebusy_q[c*MaxCols + j] && !epick[c*MaxCols + j])
             assert (!busy_d[c*MaxCols + j] || applied_d[c*MaxCols + j] == applied_q[c*MaxCols + j]);
+          // A column is in at most two jobs (its reflection's and the early pivot job).
+          if (ebusy_q[c*MaxCols + j]) assert (busy_q[c*MaxCols + j]);
           if (busy_d[c*MaxCols + j] && !busy_q[c*MaxCols + j]) assert (loaded[c][j]);
           if (cst_q[c] == CtxElim && 6'(j) < cols_of[c])
             assert (applied_q[c*MaxCols + j] <= kev_q[c]);

@@ -40,6 +40,7 @@ module fga_qr_update #(
   output logic                     job_ready_o,
   input  logic                     job_valid_i,
   input  logic                     job_pivot_i,     // the job holds the next pivot column
+  input  logic                     job_early_i,     // given before its reflection is announced
   input  logic [CtxBits-1:0]       job_ctx_i,
   input  logic                     job_slot_i,
   input  logic [5:0]               job_k_i,
@@ -50,6 +51,8 @@ module fga_qr_update #(
   input  logic [Slots-1:0]         slot_v0_i,
   input  logic [Slots-1:0]         slot_pub_i,
   input  logic [Slots*32-1:0]      slot_beta_i,
+  input  logic [Slots-1:0]         slot_null_i,     // published as a null reflection
+  input  logic [Slots*64-1:0]      slot_vrow_i,     // rows already in the v buffer
   // Norm down-dating: the job holding the next pivot column (k + 1) holds its scale
   input  logic [Slots-1:0]         slot_hold_i,
   // v buffer
@@ -119,24 +122,45 @@ module fga_qr_update #(
   logic [3:0]               wait_q [2];     // TDrain: cycles until the last write lands
   logic [3:0]               wait_d [2];
   logic                     older_q, older_d;  // the thread that took its job first
+  // Early jobs (docs/architecture.md, "The early pivot job"): given while the other thread
+  // still applies the reflection before to the same columns (its predecessor). Until that
+  // job is done (pred_q) each row is read only once the predecessor's write of it has
+  // landed: pred_row_q is the predecessor's next U-phase row, delayed by PredLag cycles.
+  // v rows are read only once the Evaluate unit has copied them (vgate_q).
+  localparam int unsigned PredLag = fga_pkg::QR_MUL_LAT + fga_pkg::QR_ADD_LAT;
+  logic                     pred_q [2];
+  logic                     vgate_q [2];
+  logic                     kill_q [2];     // a null reflection: no write, no flag, no fill
+  logic [6:0]               pred_row_q [2*PredLag];  // {thread, age}
   logic [MulSlack-1:0]      addhist_q, addhist_d;  // a multiply-add issued 1..M cycles ago
 
   logic       take;
   logic       take_thread;
+  logic       dt;  // the thread whose done pulse this is (one at a time)
+  assign dt = (ph_q[1] == TDrain && wait_q[1] == 4'd0 && !pred_q[1]);
 
   assign job_ready_o = (ph_q[0] == TIdle) || (ph_q[1] == TIdle);
   assign take        = job_valid_i && job_ready_o;
   assign take_thread = (ph_q[0] == TIdle) ? 1'b0 : 1'b1;
 
-  logic swap, early;
+  logic swap, early, lag_mut;
   always_comb begin
-    swap  = 1'b0;
-    early = 1'b0;
+    swap    = 1'b0;
+    early   = 1'b0;
+    lag_mut = 1'b0;
 `ifdef FGA_MUTANTS
-    swap  = (mutant == fga_pkg::MUT_QR_SWAP_PAIR);
-    early = (mutant == fga_pkg::MUT_QR_EARLY_ROW);
+    swap    = (mutant == fga_pkg::MUT_QR_SWAP_PAIR);
+    early   = (mutant == fga_pkg::MUT_QR_EARLY_ROW);
+    lag_mut = (mutant == fga_pkg::MUT_QR_PRED_LAG);
 `endif
   end
+
+  // Row r of thread t's columns holds the predecessor's result (or it has none).
+  function automatic logic row_in(input logic t, input logic [5:0] r);
+    // (The mutant reads one cycle too early: the write lands in the cycle after.)
+    row_in = !pred_q[t] || (lag_mut ? pred_row_q[32'(!t) * PredLag + PredLag - 2] :
+                                      pred_row_q[32'(!t) * PredLag + PredLag - 1]) > {1'b0, r};
+  endfunction
 
   // What each thread would issue this cycle, and whether it may.
   logic              can [2];
@@ -163,7 +187,8 @@ module fga_qr_update #(
         end
         TDot: begin
           op[t]  = fga_pkg::LaneDot;
-          can[t] = rdy_q[{t[0], part[t]}] <= ReadyAdd;
+          can[t] = rdy_q[{t[0], part[t]}] <= ReadyAdd && row_in(t[0], row[t]) &&
+                   (!vgate_q[t] || slot_vrow_i[{ctx_q[t], slot_q[t], row[t]}]);
         end
         TTree: begin
           op[t]  = fga_pkg::LaneTree;
@@ -174,7 +199,7 @@ module fga_qr_update #(
           // The pivot row's term, into partial 0 (part[t] = 0), once v_0 is known.
           op[t]  = fga_pkg::LaneDot;
           can[t] = (slot_v0_i[{ctx_q[t], slot_q[t]}] || early) &&
-                   rdy_q[{t[0], KBits'(0)}] <= ReadyAdd;
+                   rdy_q[{t[0], KBits'(0)}] <= ReadyAdd && row_in(t[0], k_q[t]);
         end
         TScale: begin
           op[t]  = fga_pkg::LaneMul;
@@ -199,6 +224,9 @@ module fga_qr_update #(
     first = older_q;
     if (pivot_q[0] && !pivot_q[1] && ph_q[0] != TIdle) first = 1'b0;
     if (pivot_q[1] && !pivot_q[0] && ph_q[1] != TIdle) first = 1'b1;
+    // An early job's predecessor goes first: its writes are what the early job reads.
+    if (pred_q[0]) first = 1'b1;
+    if (pred_q[1]) first = 1'b0;
     go  = can[first] || can[!first];
     who = can[first] ? first : !first;
   end
@@ -209,6 +237,18 @@ module fga_qr_update #(
   logic              iss_t_q;
   logic [5:0]        iss_row_q;
   logic [KBits-1:0]  iss_q_q, iss_qa_q, iss_qb_q;
+  // An early job's row in its predecessor's rows: the predecessor's columns hold it (a
+  // fill the pattern takes only at that job's completion); the early job's other columns
+  // (already past that reflection, without a term in it) do not.
+  logic [NCols-1:0]  iss_pcols_q;
+  logic [NCols-1:0]  cols_of_thread [2];
+  always_comb begin
+    for (int t = 0; t < 2; t++) begin
+      cols_of_thread[t] = '0;
+      for (int l = 0; l < Lanes; l++)
+        if (lane_en_q[t][l]) cols_of_thread[t][lane_col_q[t][l*LocBits +: LocBits]] = 1'b1;
+    end
+  end
 
   // ---------------------------------------------------------------------------
   // Thread state
@@ -225,7 +265,7 @@ module fga_qr_update #(
       step_d[t] = step_q[t];
       trdy_d[t] = (trdy_q[t] != 4'd0) ? trdy_q[t] - 4'd1 : 4'd0;
       wait_d[t] = (wait_q[t] != 4'd0) ? wait_q[t] - 4'd1 : 4'd0;
-      if (ph_q[t] == TDrain && wait_q[t] == 4'd0) begin
+      if (ph_q[t] == TDrain && wait_q[t] == 4'd0 && !pred_q[t]) begin
         // The last write lands in this cycle's bank write.
         done_o  = 1'b1;
         ph_d[t] = TIdle;
@@ -273,6 +313,12 @@ module fga_qr_update #(
           default: ;
         endcase
       end
+      // An early job whose reflection is published null: its operations are dropped.
+      if (ph_q[t] != TIdle && ph_q[t] != TUpd && ph_q[t] != TDrain &&
+          slot_pub_i[{ctx_q[t], slot_q[t]}] && slot_null_i[{ctx_q[t], slot_q[t]}]) begin
+        ph_d[t]   = TDrain;
+        wait_d[t] = DoneWait;
+      end
       if (take && take_thread == t[0]) begin
         ph_d[t]  = TInit;
         rem_d[t] = job_s_i & ~(64'd1 << job_k_i);
@@ -292,6 +338,12 @@ module fga_qr_update #(
         wait_q[t]  <= '0;
       end
       for (int i = 0; i < 2 * K; i++) rdy_q[i] <= '0;
+      for (int t = 0; t < 2; t++) begin
+        pred_q[t]  <= 1'b0;
+        vgate_q[t] <= 1'b0;
+        kill_q[t]  <= 1'b0;
+      end
+      for (int i = 0; i < 2 * PredLag; i++) pred_row_q[i] <= '0;
       older_q     <= 1'b0;
       addhist_q   <= '0;
       iss_valid_q <= 1'b0;
@@ -305,7 +357,22 @@ module fga_qr_update #(
         wait_q[t] <= wait_d[t];
       end
       for (int i = 0; i < 2 * K; i++) rdy_q[i] <= rdy_d[i];
-      if (take) pivot_q[take_thread] <= job_pivot_i;
+      for (int t = 0; t < 2; t++) begin
+        // The predecessor's next row to write (64 once all are issued), then its age.
+        pred_row_q[t*PredLag] <= (ph_q[t] == TUpd) ? {1'b0, fga_pkg::lowest_set64(rem_q[t])} :
+                                 (ph_q[t] == TDrain || ph_q[t] == TIdle) ? 7'd64 : 7'd0;
+        for (int a = 1; a < PredLag; a++) pred_row_q[t*PredLag + a] <= pred_row_q[t*PredLag + a - 1];
+        // Done with the predecessor once it is done (its done pulse: the other thread's).
+        if (done_o && dt != t[0]) pred_q[t] <= 1'b0;
+        if (ph_q[t] != TDrain && ph_d[t] == TDrain && ph_q[t] != TUpd) kill_q[t] <= 1'b1;
+      end
+      if (take) begin
+        pivot_q[take_thread] <= job_pivot_i;
+        pred_q[take_thread]  <= job_early_i && ph_q[!take_thread] != TIdle &&
+                                !(done_o && dt != take_thread);
+        vgate_q[take_thread] <= job_early_i;
+        kill_q[take_thread]  <= 1'b0;
+      end
       older_q     <= older_d;
       addhist_q   <= addhist_d;
       iss_valid_q <= go;
@@ -320,6 +387,7 @@ module fga_qr_update #(
     iss_q_q       <= (op[who] == fga_pkg::LaneTree) ? qa[who] : part[who];
     iss_qa_q      <= qa[who];
     iss_qb_q      <= qb[who];
+    iss_pcols_q   <= (pred_q[who] && s_q[!who][row[who]]) ? cols_of_thread[!who] : '0;
     if (take) begin
       ctx_q[take_thread]      <= job_ctx_i;
       slot_q[take_thread]     <= job_slot_i;
@@ -358,7 +426,9 @@ module fga_qr_update #(
     logic [63:0]        unused_acc0;  // the scale reads partial 0 inside the lane
     assign col  = iss_lane_col[l*LocBits +: LocBits];
     // A structural zero reads as +0, whatever the bank holds there.
-    assign present = rd_present_i[col];
+    // (Before its predecessor is done, an early job's columns hold that reflection's rows
+    // too, which the pattern takes at the predecessor's completion.)
+    assign present = rd_present_i[col] || iss_pcols_q[col];
     assign y       = present ? rd_data_i[col*32 +: 32] : fga_pkg::FP_POS_ZERO;
 
     fga_qr_lane #(.Banks(2)) u_lane (
@@ -412,15 +482,14 @@ module fga_qr_update #(
 
   // Completion of the thread in TDrain whose wait ran out (one at a time: their last
   // writes are in different cycles).
-  logic dt;
-  assign dt = (ph_q[1] == TDrain && wait_q[1] == 4'd0);
   always_comb begin
     done_flags_o = '0;
     done_cols_o  = '0;
     busy_lanes_o = 4'd0;
     for (int l = 0; l < Lanes; l++) begin
       if (lane_en_q[dt][l]) begin
-        done_flags_o = done_flags_o | (dt ? lane_flags[l*10 + 5 +: 5] : lane_flags[l*10 +: 5]);
+        if (!kill_q[dt])
+          done_flags_o = done_flags_o | (dt ? lane_flags[l*10 + 5 +: 5] : lane_flags[l*10 +: 5]);
         done_cols_o[lane_col_q[dt][l*LocBits +: LocBits]] = 1'b1;
       end
       if (iss_valid_q && iss_lane_en[l] &&
@@ -429,7 +498,7 @@ module fga_qr_update #(
     end
   end
   assign done_ctx_o = ctx_q[dt];
-  assign done_s_o   = s_q[dt];
+  assign done_s_o   = kill_q[dt] ? 64'd0 : s_q[dt];
 
 `ifdef FGA_MUTANTS
   int unsigned mutant;
@@ -443,8 +512,8 @@ module fga_qr_update #(
   assert property (@(posedge clk_i) disable iff (!rst_ni)
                    take |-> (job_lane_en_i[0] && job_s_i[job_k_i]));
   logic both_done;  // (array elements inside SVA stop Verilator 5.006)
-  assign both_done = ph_q[0] == TDrain && wait_q[0] == 4'd0 && ph_q[1] == TDrain &&
-                     wait_q[1] == 4'd0;
+  assign both_done = ph_q[0] == TDrain && wait_q[0] == 4'd0 && !pred_q[0] && ph_q[1] == TDrain &&
+                     wait_q[1] == 4'd0 && !pred_q[1];
   assert property (@(posedge clk_i) disable iff (!rst_ni) !both_done);
   // The pivot row's term is read only once v_0 is in the v buffer (the mutant reads x_0).
   logic row_early;

@@ -572,7 +572,7 @@ TEST(FGA_QR_SUITE, MutantsAreCaught) {
   const std::vector<QrBlock> lio = forwardedChain(randomWindowBlocks(4, 0.0, tbOptions().seed + 11));
   blocks.insert(blocks.end(), lio.begin(), lio.end());
   const std::vector<QrItem> items = qrItemsFromBlocks(blocks);
-  std::vector<unsigned> mutants = {0u, 20u, 21u, 22u, 23u, 25u, 33u};
+  std::vector<unsigned> mutants = {0u, 20u, 21u, 22u, 23u, 25u, 26u, 33u};
   if (kAcceleratorDowndate) mutants.push_back(24u);
   for (unsigned mutant : mutants) {
     QrRunConfig cfg = baseConfig(11);
