@@ -88,6 +88,12 @@ package fga_pkg;
   // starts before the announcement and reads each row once reflection k - 1's write of it
   // and the v row have landed. A schedule only: every result word is the same.
   localparam bit          QR_EARLY_PIVOT = 1'b1;
+  // An Update unit's free thread takes the early pivot job before a job of another
+  // reflection that holds no pivot (the other block's, in the chain).
+  localparam bit          QR_EARLY_FIRST = 1'b1;
+  // The Evaluate unit's reads of column k + 1 for q_{k+1} go row by row behind the
+  // landing writes of reflection k - 1's job there, not after that job's end.
+  localparam bit          QR_EARLY_Q     = 1'b1;
   localparam int unsigned QR_KBITS     = $clog2(QR_K);  // partial index width
   localparam int unsigned QR_ROW_BITS  = 6;   // row index; MaxRows <= 64
   localparam int unsigned QR_COL_BITS  = 6;   // column index and count; MaxCols <= 32

@@ -62,6 +62,8 @@ module fga_qr_engine #(
   localparam logic [63:0] RowMask  = (MaxRows >= 64) ? '1 : (64'd1 << MaxRows) - 64'd1;
   localparam bit          Downdate = fga_pkg::QR_DOWNDATE;  // norm down-dating (fga_qr_evaluate)
   localparam bit          EarlyPivot = fga_pkg::QR_EARLY_PIVOT;  // the early pivot job
+  localparam bit          EarlyFirst = fga_pkg::QR_EARLY_FIRST;  // ... before a non-pivot job
+  localparam bit          EarlyQ     = fga_pkg::QR_EARLY_Q;      // q reads behind reflection k - 1
   localparam int unsigned ColBits  = $clog2(MaxCols);
   localparam int unsigned AddrBits = CtxBits + 6;
   localparam int unsigned UPG      = NU / Groups;                 // units per group
@@ -432,12 +434,21 @@ module fga_qr_engine #(
   // and its rows k .. that may be non-zero.
   logic [Contexts-1:0]    ev_q_ready;
   logic [Contexts*64-1:0] ev_q_rows;
+  logic [Contexts*7-1:0]  ev_q_bound;  // rows of column k + 1 below it have landed
+  // Each Update unit thread's job (context, reflection, local columns) and landed rows.
+  logic                   th_act [NU*2];
+  logic [CtxBits-1:0]     th_ctx [NU*2];
+  logic [5:0]             th_k [NU*2];
+  logic [NColsMax-1:0]    th_cols [NU*2];
+  logic [6:0]             th_bound [NU*2];
   logic [Contexts*6-1:0]  ev_q_k;     // each thread's pivot (kev_q moves on at its publication)
   logic [Contexts*2-1:0]  ev_q_hold;  // per reflection slot: column k + 1 not yet read
   always_comb begin
     for (int c = 0; c < Contexts; c++) begin
       logic [5:0]  kc, j, japp;
-      logic [63:0] jpat;
+      logic [63:0] jpat, fill;
+      logic        inpred;
+      logic [6:0]  pbound;
       kc = ev_q_k[c*6 +: 6];
       j  = kc + 6'd1;
       japp = '0;
@@ -448,13 +459,30 @@ module fga_qr_engine #(
           jpat = pat_q[c*MaxCols + i];
         end
       end
+      // Column k + 1 still in its job of reflection k - 1 (not a null one): the reads go
+      // row by row behind that job's landing writes, over the pattern with the fill the
+      // column takes at the job's end (S_{k-1}).
+      inpred = 1'b0;
+      pbound = 7'd0;
+      for (int u = 0; u < NU; u++)
+        for (int t = 0; t < 2; t++)
+          if (EarlyQ && u == unit_of(c, j) && kc != 6'd0 && th_act[u*2+t] &&
+              th_ctx[u*2+t] == CtxBits'(c) && th_k[u*2+t] == kc - 6'd1 &&
+              th_cols[u*2+t][local_of(j)] && japp == kc - 6'd1 &&
+              !sl_null_q[c*2 + 32'(!kc[0])]) begin
+            inpred = 1'b1;
+            pbound = th_bound[u*2+t];
+          end
+      fill = inpred ? sl_s_q[c*2 + 32'(!kc[0])] : 64'd0;
       // (Reflection k's job may hold the column already: its writes wait for the
       // publication, and the publication for these reads.)
       ev_q_ready[c] = 32'(j) < MaxCols && loaded[c][j[ColBits-1:0]] &&
-                      japp == kc &&
+                      (japp == kc || inpred) &&
                       (j >= fwd_of[c] || fdiag[c] > j || fwd_mut) ||
                       cst_q[c] == CtxDrain;  // a block rejected late: its reads are moot
-      ev_q_rows[c*64 +: 64] = jpat & rows_from(kc);
+      ev_q_rows[c*64 +: 64] = (jpat | fill) & rows_from(kc);
+      // (A null reflection k's jobs may end while these reads go on: they write nothing.)
+      ev_q_bound[c*7 +: 7]  = (japp >= kc || cst_q[c] == CtxDrain) ? 7'd64 : pbound;
     end
   end
 
@@ -503,6 +531,7 @@ module fga_qr_engine #(
     .q_k_o      (ev_q_k),
     .q_ready_i  (ev_q_ready),
     .q_rows_i   (ev_q_rows),
+    .q_bound_i  (ev_q_bound),
     .q_hold_o   (ev_q_hold),
     .aux_req_o  (ev_aux_req),
     .aux_addr_o (ev_aux_addr),
@@ -657,11 +686,12 @@ module fga_qr_engine #(
           end
         end
       end
-      // Else the early pivot job ("The early pivot job", docs/architecture.md): reflection
-      // k's job holding column k + 1 while the reflection is not yet announced and the
-      // unit's other thread still applies reflection k - 1 to that column. It takes that
-      // job's columns that have a term in S_k (their pattern then includes S_{k-1}) and
-      // the unit's columns already at k; it reads each row once it has landed.
+      // Else, or before a job that holds no pivot, the early pivot job ("The early pivot
+      // job", docs/architecture.md): reflection k's job holding column k + 1 while the
+      // reflection is not yet published (with EarlyFirst; else not yet announced) and the
+      // unit's other thread still applies reflection k - 1 to that column. It takes that job's columns that have a term in
+      // S_k (their pattern then includes S_{k-1}) and the unit's columns already at k; it
+      // reads each row once it has landed.
       for (int c = 0; c < Contexts; c++) begin
         for (int s = 0; s < 2; s++) begin
           logic       base, pc, fc, eprev;
@@ -670,7 +700,8 @@ module fga_qr_engine #(
           eprev = (sl_s_q[c*2+s] & sl_s_q[c*2 + 1 - s]) != 64'd0;
           for (int i = 0; i < NColsMax; i++) begin
             if (EarlyPivot && LU + i * UPG < MaxCols && c % Groups == GU) begin
-              base = working[c] && sl_pre_q[c*2+s] && loaded[c][LU + i*UPG] &&
+              base = working[c] && (sl_pre_q[c*2+s] || (EarlyFirst && sl_ann_q[c*2+s])) &&
+                     loaded[c][LU + i*UPG] &&
                      6'(LU + i * UPG) < cols_of[c] && 6'(LU + i * UPG) > sl_k_q[c*2+s];
               pc   = busy_q[c*MaxCols + LU + i*UPG] && !ebusy_q[c*MaxCols + LU + i*UPG] &&
                      applied_q[c*MaxCols + LU + i*UPG] == sl_k_q[c*2+s] - 6'd1 &&
@@ -682,7 +713,7 @@ module fga_qr_engine #(
               if (base && pc && 6'(LU + i * UPG) == sl_k_q[c*2+s] + 6'd1) piv = 1'b1;
             end
           end
-          if (piv && !found) begin
+          if (piv && !found_pivot && (!found || EarlyFirst)) begin
             {found, found_pivot, found_early} = 3'b111;
             {ctx, slot, cand} = {CtxBits'(c), s[0], cs};
           end
@@ -720,6 +751,11 @@ module fga_qr_engine #(
     logic [NCols*32-1:0] rd_data, wr_data;
     logic [NCols-1:0]    rd_present;
     logic [NCols-1:0]    wr_en, done_cols;
+    logic [1:0]          th_act_o;
+    logic [2*CtxBits-1:0] th_ctx_o;
+    logic [11:0]         th_k_o;
+    logic [2*NCols-1:0]  th_cols_o;
+    logic [13:0]         th_bound_o;
     assign rd_data = unit_rd_data[u][NCols*32-1:0];
     // The pattern bit of each of the unit's columns at its read address. The context is
     // selected explicitly: an index ctx * MaxCols + i would make Yosys build a mux over
@@ -783,8 +819,23 @@ module fga_qr_engine #(
       .done_s_o      (u_done_s[u]),
       .done_cols_o   (done_cols),
       .done_flags_o  (u_done_flags[u]),
-      .busy_lanes_o  (u_busy_lanes[u])
+      .busy_lanes_o  (u_busy_lanes[u]),
+      .th_act_o      (th_act_o),
+      .th_ctx_o      (th_ctx_o),
+      .th_k_o        (th_k_o),
+      .th_cols_o     (th_cols_o),
+      .th_bound_o    (th_bound_o)
     );
+    for (genvar t = 0; t < 2; t++) begin : g_thread
+      always_comb begin
+        th_cols[u*2+t]            = '0;
+        th_cols[u*2+t][NCols-1:0] = th_cols_o[t*NCols +: NCols];
+      end
+      assign th_act[u*2+t]   = th_act_o[t];
+      assign th_ctx[u*2+t]   = th_ctx_o[t*CtxBits +: CtxBits];
+      assign th_k[u*2+t]     = th_k_o[t*6 +: 6];
+      assign th_bound[u*2+t] = th_bound_o[t*7 +: 7];
+    end
     always_comb begin
       unit_wr_en[u]   = '0;
       unit_wr_data[u] = '0;
@@ -1144,7 +1195,7 @@ module fga_qr_engine #(
       // before it is the pivot (the Evaluate unit has read every row of column k).
       if (32'(k) + 1 < MaxCols && job_valid[unit_of(c, k + 6'd1)] &&
           job_ctx[unit_of(c, k + 6'd1)] == CtxBits'(c) &&
-          u_pick[unit_of(c, k + 6'd1)][local_of(k + 6'd1)] &&
+          u_pick[unit_of(c, k + 6'd1)][local_of(k + 6'd1)] && !job_early[unit_of(c, k + 6'd1)] &&
           sl_ann_q[c*2 + 32'(k[0])] && job_slot[unit_of(c, k + 6'd1)] == k[0])
         pend_d[c] = job_s_of[unit_of(c, k + 6'd1)];
       // The early pivot job has held column k + 1 since before the announcement (above).

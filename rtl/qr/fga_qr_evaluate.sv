@@ -17,8 +17,8 @@
 //
 // Norm down-dating (Downdate, docs/arithmetic-order.md "Norm down-dating"): each pivot
 // k + 1 < n_elim's thread also forms q_{k+1}, the sum of squares of column k + 1's rows
-// k .. that may be non-zero, once reflection k - 1 has landed there (q_ready_i), in a
-// second bank of partials; until those reads are done, the job of reflection k holding
+// k .. that may be non-zero, each row once reflection k - 1 has landed there (q_ready_i
+// starts the reads, q_bound_i bounds the rows landed so far), in a second bank of partials; until those reads are done, the job of reflection k holding
 // column k + 1 holds its scale (q_hold_o), so that it writes the column only after them.
 // Pivot k >= 1 then reads y = R_{k-1,k} first (the
 // down-date pipe: d = q_k - y * y and the guard q_k / 2 <= d <= q_k on the bit
@@ -67,6 +67,7 @@ module fga_qr_evaluate #(
   output logic [Threads*6-1:0]  q_k_o,      // each thread's pivot k
   input  logic [Threads-1:0]    q_ready_i,
   input  logic [Threads*64-1:0] q_rows_i,
+  input  logic [Threads*7-1:0]  q_bound_i,  // rows below it hold reflection k - 1 (64: all)
   // Per reflection slot {context, k mod 2}: column k + 1's rows not yet read for q_{k+1};
   // the Update unit's job holding column k + 1 holds its scale (then its writes) meanwhile
   output logic [Threads*2-1:0]  q_hold_o,
@@ -291,7 +292,8 @@ module fga_qr_evaluate #(
           rd[t]    = 1'b1;
           rkind[t] = RdQ;
           op[t]    = fga_pkg::LaneDot;
-          can[t]   = rdy_q[(Threads + t)*K + 32'(part[t])] <= ReadyAdd;
+          can[t]   = rdy_q[(Threads + t)*K + 32'(part[t])] <= ReadyAdd &&
+                     q_bound_i[t*7 +: 7] > {1'b0, row[t]};
         end
         ETree, EQTree: begin
           op[t]  = fga_pkg::LaneTree;

@@ -71,7 +71,14 @@ module fga_qr_update #(
   output logic [63:0]              done_s_o,
   output logic [NCols-1:0]         done_cols_o,     // local columns that took the reflection
   output fga_pkg::fp_status_t      done_flags_o,
-  output logic [3:0]               busy_lanes_o     // lanes issuing a multiply-add this cycle
+  output logic [3:0]               busy_lanes_o,    // lanes issuing a multiply-add this cycle
+  // Each thread's job and the rows of its columns whose writes have landed (all rows
+  // below th_bound_o; 64: every row), for the Evaluate unit's q reads behind it
+  output logic [1:0]               th_act_o,
+  output logic [2*CtxBits-1:0]     th_ctx_o,
+  output logic [11:0]              th_k_o,
+  output logic [2*NCols-1:0]       th_cols_o,
+  output logic [13:0]              th_bound_o
 );
 
   if (Lanes < 1 || Lanes > 8 || NCols < 1 || NCols > 32) begin : g_param_check
@@ -362,6 +369,9 @@ module fga_qr_update #(
         pred_row_q[t*PredLag] <= (ph_q[t] == TUpd) ? {1'b0, fga_pkg::lowest_set64(rem_q[t])} :
                                  (ph_q[t] == TDrain || ph_q[t] == TIdle) ? 7'd64 : 7'd0;
         for (int a = 1; a < PredLag; a++) pred_row_q[t*PredLag + a] <= pred_row_q[t*PredLag + a - 1];
+        // A job taken: none of its rows has landed (the line held the idle thread's 64s).
+        if (take && take_thread == t[0])
+          for (int a = 0; a < PredLag; a++) pred_row_q[t*PredLag + a] <= 7'd0;
         // Done with the predecessor once it is done (its done pulse: the other thread's).
         if (done_o && dt != t[0]) pred_q[t] <= 1'b0;
         if (ph_q[t] != TDrain && ph_d[t] == TDrain && ph_q[t] != TUpd) kill_q[t] <= 1'b1;
@@ -498,6 +508,16 @@ module fga_qr_update #(
     end
   end
   assign done_ctx_o = ctx_q[dt];
+
+  // (The mutant's bound is a cycle early, as row_in's.)
+  for (genvar t = 0; t < 2; t++) begin : g_thread_out
+    assign th_act_o[t]                      = ph_q[t] != TIdle;
+    assign th_ctx_o[t*CtxBits +: CtxBits]   = ctx_q[t];
+    assign th_k_o[t*6 +: 6]                 = k_q[t];
+    assign th_cols_o[t*NCols +: NCols]      = cols_of_thread[t];
+    assign th_bound_o[t*7 +: 7]             = lag_mut ? pred_row_q[t*PredLag + PredLag - 2] :
+                                                        pred_row_q[t*PredLag + PredLag - 1];
+  end
   assign done_s_o   = kill_q[dt] ? 64'd0 : s_q[dt];
 
 `ifdef FGA_MUTANTS
