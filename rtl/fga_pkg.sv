@@ -65,6 +65,7 @@ package fga_pkg;
   localparam int unsigned MUT_QR_GUARD        = 24;  // down-dating's guard without its lower bound
   localparam int unsigned MUT_QR_VLANE        = 25;  // a unit reads v from the other lane's buffer
   localparam int unsigned MUT_QR_PRED_LAG     = 26;  // an early job reads a row a cycle before it lands
+  localparam int unsigned MUT_QR_LANE_RUN     = 27;  // the Evaluate lane sequence runs on across problems
   // Chain solver mutants (rtl/mem/, rtl/bsub/, rtl/top/).
   localparam int unsigned MUT_BSUB_ORDER      = 30;  // back substitution: T part in increasing c
   localparam int unsigned MUT_BSUB_STALE      = 31;  // back substitution: T part uses +0 for delta_{j+1}

@@ -311,16 +311,41 @@ module fga_qr_engine #(
   logic [CtxBits-1:0] aux_ctx, aux2_ctx;
   assign aux_ctx     = aux_addr[AddrBits-1:6];
   assign aux2_ctx    = aux2_addr[AddrBits-1:6];
-  assign ld_wr_block = (ld_col < 6'(MaxCols)) &&
-                       unit_wr_en[unit_of(32'(ld_ctx), ld_col)][local_of(ld_col)];
-  assign aux_data    = bank_aux_data[unit_of(32'(aux_ctx), 6'(aux_col)) * NColsMax +
-                                     local_of(6'(aux_col))];
-  assign aux2_data   = bank_aux2_data[unit_of(32'(aux2_ctx), 6'(aux2_col)) * NColsMax +
-                                      local_of(6'(aux2_col))];
+  // A run-time (context, column) picks its bank by comparing with each bank's constant
+  // column and group, an AND-OR: indexing the banks at unit * NColsMax + local built
+  // that index with adders, on the engine's longest path (the copy's column through
+  // the shared port into the Evaluate unit's multiply).
+  always_comb begin
+    aux_data    = '0;
+    aux2_data   = '0;
+    ld_wr_block = 1'b0;
+    for (int u = 0; u < NU; u++) begin
+      for (int i = 0; i < NColsMax; i++) begin
+        if (u % UPG + i * UPG < MaxCols) begin
+          logic at1, at2, atld;
+          at1  = 32'(aux_col) == 32'(u % UPG + i * UPG) && 32'(aux_ctx) % Groups == 32'(u / UPG);
+          at2  = 32'(aux2_col) == 32'(u % UPG + i * UPG) && 32'(aux2_ctx) % Groups == 32'(u / UPG);
+          atld = 32'(ld_col) == 32'(u % UPG + i * UPG) && 32'(ld_ctx) % Groups == 32'(u / UPG);
+          aux_data    = aux_data | ({32{at1}} & bank_aux_data[u*NColsMax + i]);
+          aux2_data   = aux2_data | ({32{at2}} & bank_aux2_data[u*NColsMax + i]);
+          ld_wr_block = ld_wr_block | (atld && unit_wr_en[u][i]);
+        end
+      end
+    end
+  end
   // Whether the shared port's entry is in its column's pattern, for the forwarding copy
   // and the output (one lookup for both: they never hold the port in the same cycle).
-  logic aux_present;
-  assign aux_present = pat_q[32'(aux_ctx)*MaxCols + 32'(aux_col)][aux_addr[5:0]];
+  // (The pattern picked by compares too, not at ctx * MaxCols + col, then its row bit.)
+  logic        aux_present;
+  logic [63:0] aux_pat;
+  always_comb begin
+    aux_pat = '0;
+    for (int c = 0; c < Contexts; c++)
+      for (int j = 0; j < MaxCols; j++)
+        aux_pat = aux_pat | ({64{aux_ctx == CtxBits'(c) && 32'(aux_col) == 32'(j)}} &
+                             pat_q[c*MaxCols + j]);
+  end
+  assign aux_present = aux_pat[aux_addr[5:0]];
 
   // ---------------------------------------------------------------------------
   // Evaluate unit
@@ -490,9 +515,20 @@ module fga_qr_engine #(
   // is eliminated (in a chain the younger block waits for the older one's rows).
   // Each block's Evaluate lane alternates from one block loaded to the next (whatever
   // context it takes), so that the two blocks of a chain read their pivots side by side.
+  // A block loaded into an otherwise idle engine (no other block eliminated or drained:
+  // a new problem) starts the sequence again on lane 0, so that a problem's cycles do
+  // not depend on the problems before it.
   logic [CtxBits-1:0] ld_last_q, ld_prev_q, ev_prio;
   logic [Contexts-1:0] ev_lane_q;
-  logic                lane_next_q;
+  logic                lane_next_q, ld_alone;
+  always_comb begin
+    ld_alone = 1'b1;
+    for (int c = 0; c < Contexts; c++)
+      if (ld_ctx != CtxBits'(c) && (working[c] || cst_q[c] == CtxDrain)) ld_alone = 1'b0;
+`ifdef FGA_MUTANTS
+    if (mutant == fga_pkg::MUT_QR_LANE_RUN) ld_alone = 1'b0;
+`endif
+  end
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
       ld_last_q   <= '0;
@@ -502,9 +538,9 @@ module fga_qr_engine #(
     end else if (ld_hdr) begin
       ld_last_q   <= ld_ctx;
       ld_prev_q   <= ld_last_q;
-      lane_next_q <= ~lane_next_q;
+      lane_next_q <= ld_alone ? 1'b1 : ~lane_next_q;
       for (int c = 0; c < Contexts; c++)
-        if (ld_ctx == CtxBits'(c)) ev_lane_q[c] <= lane_next_q;
+        if (ld_ctx == CtxBits'(c)) ev_lane_q[c] <= ld_alone ? 1'b0 : lane_next_q;
     end
   end
   assign ev_prio = working[ld_prev_q] ? ld_prev_q : ld_last_q;
@@ -721,24 +757,27 @@ module fga_qr_engine #(
       end
     end
 
-    // Lane l takes the l-th candidate (constant indices only: a prefix count).
+    // Lane l takes the l-th candidate (constant indices only). Each column's rank (the
+    // candidates before it) is a sum of its own, added from the nearest column down so
+    // that no two sums share a prefix: Yosys maps each to an adder tree, where one
+    // running count through the columns was a chain of NColsMax compare-and-adds on
+    // the engine's longest path.
     always_comb begin
-      logic [3:0] taken_lanes;
+      logic [5:0] rank;
       u_pick[u] = '0;
       job_lane_en[u]  = '0;
       job_lane_col[u] = '0;
-      taken_lanes = 4'd0;
       for (int i = 0; i < NColsMax; i++) begin
-        if (cand[i] && taken_lanes < lane_lim) begin
-          u_pick[u][i] = 1'b1;
-          for (int l = 0; l < Lanes; l++) begin
-            if (4'(l) == taken_lanes) begin
-              job_lane_en[u][l] = 1'b1;
-              job_lane_col[u][l*LocBits +: LocBits] = LocBits'(i);
-            end
-          end
+        rank = 6'd0;
+        for (int n = 0; n < i; n++) rank = rank + {5'd0, cand[i - 1 - n]};
+        u_pick[u][i] = cand[i] && rank < {2'd0, lane_lim};
+        for (int l = 0; l < Lanes; l++) begin
+          logic hit;
+          hit = u_pick[u][i] && rank == 6'(l);
+          job_lane_en[u][l] = job_lane_en[u][l] | hit;
+          job_lane_col[u][l*LocBits +: LocBits] =
+              job_lane_col[u][l*LocBits +: LocBits] | ({LocBits{hit}} & LocBits'(i));
         end
-        taken_lanes = taken_lanes + {3'd0, cand[i] && taken_lanes < lane_lim};
       end
     end
 
@@ -1011,9 +1050,14 @@ module fga_qr_engine #(
     cp_bcol = cp_last ? cols_of[cp_dst] - 6'd1 : fpos_q[cp_dst];
     cp_acol = ColBits'(cp_last ? cols_of[cp_src] - 6'd1 : fsh_q[cp_dst] + fpos_q[cp_dst]);
     // The destination bank's write port: an Update unit's write or a loaded value first.
-    cp_block = (cp_bcol < 6'(MaxCols)) &&
-               (unit_wr_en[unit_of(32'(cp_dst), cp_bcol)][local_of(cp_bcol)] ||
-                (ld_val_we && ld_col == cp_bcol && 32'(ld_ctx) % Groups == 32'(cp_dst) % Groups));
+    // (The unit's write by its bank's constant column, as the shared port's data above.)
+    cp_block = cp_bcol < 6'(MaxCols) && ld_val_we && ld_col == cp_bcol &&
+               32'(ld_ctx) % Groups == 32'(cp_dst) % Groups;
+    for (int u = 0; u < NU; u++)
+      for (int i = 0; i < NColsMax; i++)
+        if (u % UPG + i * UPG < MaxCols && unit_wr_en[u][i] &&
+            32'(cp_bcol) == 32'(u % UPG + i * UPG) && 32'(cp_dst) % Groups == 32'(u / UPG))
+          cp_block = 1'b1;
     cp_aux = cp_found && !cp_diag && !cp_block && !ev_aux_req[0];
     cp_go  = cp_found && !cp_block && (cp_diag || !ev_aux_req[0]);
   end

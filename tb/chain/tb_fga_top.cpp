@@ -166,6 +166,48 @@ TEST(FGA_CHAIN_SUITE, RandomWindowsBackToBack) {
   }
 }
 
+// A problem's cycles do not depend on the problems before it: the same window (an odd
+// number of keyframes, so that its blocks end on the other Evaluate lane) solved twice
+// at full rate on one core takes the same cycles in every phase.
+TEST(FGA_CHAIN_SUITE, SameProblemSameCycles) {
+  std::string why;
+  const LinearWindow w = lioWindow("walking", 3, 0.0, tbOptions().seed, &why);
+  if (w.keyframes == 0) GTEST_SKIP() << why;
+  const std::vector<AxisWord> in = streamOf(w, false, 0.0f);
+  std::size_t pos = 0;
+  const std::vector<AxisWord> expected = expectedResultStream(in, &pos, coreLimits());
+  ChainTiming full_rate;
+  full_rate.in_idle = full_rate.out_stall = full_rate.axil_delay = 0.0;
+  // Two solves on one core. (One Verilated model at a time: Verilator 5.006 can hang
+  // deleting a model while another one lives.)
+  auto twice = [&](unsigned mutant, ChainResult* a, ChainResult* b) {
+    Bench bench(tbOptions().seed, full_rate, mutant, traceFileForCurrentTest());
+    *a = bench.solve(in, expected);
+    *b = bench.solve(in, expected);
+  };
+  ChainResult a, b;
+  twice(0, &a, &b);
+  expectSolved(a, expected, "first solve");
+  expectSolved(b, expected, "second solve");
+  count(a);
+  count(b);
+  EXPECT_GT(a.cyc_elim, 0u);
+  EXPECT_EQ(b.cyc_load, a.cyc_load);
+  EXPECT_EQ(b.cyc_elim, a.cyc_elim);
+  EXPECT_EQ(b.cyc_bsub, a.cyc_bsub);
+  EXPECT_EQ(b.cyc_total, a.cyc_total);
+#ifndef FGA_TOP_NETLIST
+  // The check can fail: with the lane sequence running on from one problem to the next
+  // (mutant 27) the second solve starts on the other lane and takes other cycles.
+  ChainResult ma, mb;
+  twice(27, &ma, &mb);
+  expectSolved(mb, expected, "mutant 27's second solve");
+  EXPECT_NE(mb.cyc_elim, ma.cyc_elim) << "mutant 27 not caught";
+  std::printf("same problem twice: elimination %u and %u cycles; with mutant 27, %u and %u\n", a.cyc_elim,
+              b.cyc_elim, ma.cyc_elim, mb.cyc_elim);
+#endif
+}
+
 // Words of a stream: where each record header sits.
 std::vector<std::size_t> recordHeaders(const std::vector<AxisWord>& s) {
   std::vector<std::size_t> at;
