@@ -202,7 +202,7 @@ module fga_chain_assemble #(
           out_last_d  = 1'b0;
           out_sel_d   = 1'b0;
           word_d      = pattern[31:0];
-          rem_d       = pattern & ~((64'd1 << tau_rows_q) - 64'd1);
+          rem_d       = pattern & ({64{1'b1}} << tau_rows_q);
           state_d     = AsPat1;
         end
       end

@@ -176,6 +176,17 @@ module fga_qr_engine #(
   logic [5:0]         fdone_q [Contexts];   // forwarded rows written
   logic [5:0]         fpos_q [Contexts];    // next column of the row being written
   logic [5:0]         fdiag [Contexts];     // forwarded rows whose diagonal is written
+  // The copy's next word of each context, registered with fdone_q and fpos_q (so that its
+  // choice selects registers instead of adding and comparing, docs/architecture.md "Logic
+  // levels of the control"): the source row h + r, the destination column (the last
+  // column once fpos reaches m = source cols - 1 - h), the source column, and whether it
+  // is the row's diagonal (fpos = fdone).
+  logic [5:0]         fm_q [Contexts];      // m
+  logic [5:0]         farow_q [Contexts];   // h + fdone
+  logic               flast_q [Contexts];   // fpos >= m
+  logic               fdiagw_q [Contexts];  // fpos = fdone
+  logic [5:0]         fbcol_q [Contexts];
+  logic [5:0]         facol_q [Contexts];
   always_comb
     for (int c = 0; c < Contexts; c++)
       fdiag[c] = fdone_q[c] + {5'd0, fpos_q[c] != fdone_q[c]};
@@ -374,9 +385,10 @@ module fga_qr_engine #(
   logic [31:0]        ev_out_beta, ev_out_alpha;
   fga_pkg::fp_status_t ev_out_flags;
 
-  // Rows at or below row r: ~((1 << r) - 1).
+  // Rows at or below row r: ones shifted up by r (a shifter; ~((1 << r) - 1) is the same
+  // word through a 64-bit carry chain, which was on the engine's longest path).
   function automatic logic [63:0] rows_from(input logic [5:0] r);
-    rows_from = ~((64'd1 << r) - 64'd1);
+    rows_from = {64{1'b1}} << r;
   endfunction
 
   always_comb begin
@@ -1001,7 +1013,7 @@ module fga_qr_engine #(
   // ---------------------------------------------------------------------------
   logic               cp_found, cp_go, cp_aux, cp_diag, cp_last, cp_block;
   logic [CtxBits-1:0] cp_dst, cp_src;
-  logic [5:0]         cp_arow, cp_brow, cp_bcol, cp_m;
+  logic [5:0]         cp_arow, cp_brow, cp_bcol;
   logic [ColBits-1:0] cp_acol;  // the source column read (below MaxCols)
   logic [31:0]        cp_data;
   logic               fwd_mut;    // the mutant evaluates a pivot before its row is in
@@ -1021,7 +1033,7 @@ module fga_qr_engine #(
       logic [5:0]         rr;
       logic               ready;
       sc    = src_q[c];
-      rr    = fsh_q[c] + fdone_q[c];
+      rr    = farow_q[c];
       // A block whose header asked for rows but did not bind (rejected) takes none.
       ready = working[c] && fbound_q[c] && fdone_q[c] < fwd_of[c] && kev_q[sc] > rr;
       // The row's diagonal (alpha) is known at the publication; the rest once reflection
@@ -1042,13 +1054,12 @@ module fga_qr_engine #(
       end
     end
     cp_src  = src_q[cp_dst];
-    cp_m    = cols_of[cp_src] - 6'd1 - fsh_q[cp_dst];
     cp_brow = fdone_q[cp_dst];
-    cp_arow = fsh_q[cp_dst] + fdone_q[cp_dst];
-    cp_last = fpos_q[cp_dst] >= cp_m;
-    cp_diag = fpos_q[cp_dst] == fdone_q[cp_dst];
-    cp_bcol = cp_last ? cols_of[cp_dst] - 6'd1 : fpos_q[cp_dst];
-    cp_acol = ColBits'(cp_last ? cols_of[cp_src] - 6'd1 : fsh_q[cp_dst] + fpos_q[cp_dst]);
+    cp_arow = farow_q[cp_dst];
+    cp_last = flast_q[cp_dst];
+    cp_diag = fdiagw_q[cp_dst];
+    cp_bcol = fbcol_q[cp_dst];
+    cp_acol = ColBits'(facol_q[cp_dst]);
     // The destination bank's write port: an Update unit's write or a loaded value first.
     // (The unit's write by its bank's constant column, as the shared port's data above.)
     cp_block = cp_bcol < 6'(MaxCols) && ld_val_we && ld_col == cp_bcol &&
@@ -1384,22 +1395,56 @@ module fga_qr_engine #(
     end
   end
 
-  always_ff @(posedge clk_i) begin
+  // The copy's progress and the next word's registers (fm_q .. facol_q).
+  logic [CtxBits-1:0] src_d [Contexts];
+  logic [5:0]         fsh_d [Contexts], fm_d [Contexts], fdone_d [Contexts], fpos_d [Contexts];
+  logic [5:0]         farow_d [Contexts], fbcol_d [Contexts], facol_d [Contexts];
+  logic               flast_d [Contexts], fdiagw_d [Contexts];
+  always_comb begin
     for (int c = 0; c < Contexts; c++) begin
+      logic [5:0] dcols;
+      src_d[c]   = src_q[c];
+      fsh_d[c]   = fsh_q[c];
+      fm_d[c]    = fm_q[c];
+      dcols      = cols_of[c];
+      fdone_d[c] = fdone_q[c];
+      fpos_d[c]  = fpos_q[c];
       if (cp_go && cp_dst == CtxBits'(c)) begin
         if (cp_last) begin
-          fdone_q[c] <= fdone_q[c] + 6'd1;
-          fpos_q[c]  <= fdone_q[c] + 6'd1;
+          fdone_d[c] = fdone_q[c] + 6'd1;
+          fpos_d[c]  = fdone_q[c] + 6'd1;
         end else begin
-          fpos_q[c] <= fpos_q[c] + 6'd1;
+          fpos_d[c]  = fpos_q[c] + 6'd1;
         end
       end
       if (ld_hdr && ld_ctx == CtxBits'(c)) begin
-        src_q[c]   <= prev_ctx_q;
-        fsh_q[c]   <= nelim_of[prev_ctx_q] - {2'd0, ld_hdr_word[23:20]};
-        fdone_q[c] <= 6'd0;
-        fpos_q[c]  <= 6'd0;
+        src_d[c]   = prev_ctx_q;
+        fsh_d[c]   = nelim_of[prev_ctx_q] - {2'd0, ld_hdr_word[23:20]};
+        fm_d[c]    = cols_of[prev_ctx_q] - 6'd1 - fsh_d[c];
+        dcols      = ld_hdr_word[11:6];
+        fdone_d[c] = 6'd0;
+        fpos_d[c]  = 6'd0;
       end
+      flast_d[c]  = fpos_d[c] >= fm_d[c];
+      fdiagw_d[c] = fpos_d[c] == fdone_d[c];
+      farow_d[c]  = fsh_d[c] + fdone_d[c];
+      fbcol_d[c]  = flast_d[c] ? dcols - 6'd1 : fpos_d[c];
+      facol_d[c]  = flast_d[c] ? cols_of[src_d[c]] - 6'd1 : fsh_d[c] + fpos_d[c];
+    end
+  end
+
+  always_ff @(posedge clk_i) begin
+    for (int c = 0; c < Contexts; c++) begin
+      src_q[c]    <= src_d[c];
+      fsh_q[c]    <= fsh_d[c];
+      fm_q[c]     <= fm_d[c];
+      fdone_q[c]  <= fdone_d[c];
+      fpos_q[c]   <= fpos_d[c];
+      farow_q[c]  <= farow_d[c];
+      flast_q[c]  <= flast_d[c];
+      fdiagw_q[c] <= fdiagw_d[c];
+      fbcol_q[c]  <= fbcol_d[c];
+      facol_q[c]  <= facol_d[c];
     end
   end
 

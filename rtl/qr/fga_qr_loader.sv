@@ -66,7 +66,7 @@ module fga_qr_loader #(
   assign row     = fga_pkg::lowest_set64(rem_q);
   assign pattern = {in_data_i, pat_lo_q};
   // Rows at or beyond the block's row count must not be set.
-  assign beyond  = ~((64'd1 << rows_q) - 64'd1);
+  assign beyond  = {64{1'b1}} << rows_q;
   assign rows_ok = (pattern & beyond) == 64'd0;
   // The rows whose values come: the pattern's, less the forwarded rows.
   assign vals    = pattern & ~fwd_mask_q;
@@ -188,7 +188,7 @@ module fga_qr_loader #(
       ctx_q      <= free_ctx_i;
       rows_q     <= h_rows;
       cols_q     <= h_cols;
-      fwd_mask_q <= (64'd1 << in_data_i[23:20]) - 64'd1;
+      fwd_mask_q <= ~({64{1'b1}} << in_data_i[23:20]);
     end
     if (take && state_q == LPat0) pat_lo_q <= in_data_i;
   end
