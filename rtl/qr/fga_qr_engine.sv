@@ -197,6 +197,7 @@ module fga_qr_engine #(
   logic               free_valid;
   logic [CtxBits-1:0] free_ctx;
   logic               ld_hdr, ld_pat_we, ld_val_we, ld_nonfinite, ld_end, ld_wr_block;
+  logic               ld_val_req;
   logic [CtxBits-1:0] ld_ctx;
   logic [31:0]        ld_hdr_word, ld_val_data;
   logic [63:0]        ld_pat;
@@ -236,6 +237,7 @@ module fga_qr_engine #(
     .pat_o       (ld_pat),
     .wr_col_o    (ld_col),
     .val_we_o    (ld_val_we),
+    .val_req_o   (ld_val_req),
     .val_row_o   (ld_row),
     .val_data_o  (ld_val_data),
     .nonfinite_o (ld_nonfinite),
@@ -1062,7 +1064,11 @@ module fga_qr_engine #(
     cp_acol = ColBits'(facol_q[cp_dst]);
     // The destination bank's write port: an Update unit's write or a loaded value first.
     // (The unit's write by its bank's constant column, as the shared port's data above.)
-    cp_block = cp_bcol < 6'(MaxCols) && ld_val_we && ld_col == cp_bcol &&
+    // The loader's request, not its write: it writes unless a unit writes that bank,
+    // which blocks the copy there too, so the two are the same here; the write waits
+    // for the loader's stream handshake, which waits for the units' writes, and that
+    // path ran on through the copy's choice into the shared read port.
+    cp_block = cp_bcol < 6'(MaxCols) && ld_val_req && ld_col == cp_bcol &&
                32'(ld_ctx) % Groups == 32'(cp_dst) % Groups;
     for (int u = 0; u < NU; u++)
       for (int i = 0; i < NColsMax; i++)
@@ -1586,6 +1592,7 @@ module fga_qr_engine #(
   assert property (@(posedge clk_i) disable iff (!rst_ni) ld_hdr |-> 32'(oq_n_q) < Contexts);
   // A loaded value never meets an Update unit's write in its bank.
   assert property (@(posedge clk_i) disable iff (!rst_ni) ld_val_we |-> !ld_wr_block);
+  assert property (@(posedge clk_i) disable iff (!rst_ni) ld_val_we == (ld_val_req && !ld_wr_block));
   // On each lane, the Evaluate unit reads a row only once its last update has landed,
   // and a forwarded row only once it is written.
   for (genvar l = 0; l < 2; l++) begin : g_ev_checks

@@ -32,6 +32,8 @@ module fga_qr_loader #(
   output logic [63:0]        pat_o,
   output logic [5:0]         wr_col_o,      // column of the pattern or value write
   output logic               val_we_o,
+  output logic               val_req_o,     // a value waits to be written (val_we_o once
+                                            // its bank is free: not wr_block_i)
   output logic [5:0]         val_row_o,
   output logic [31:0]        val_data_o,    // NaN canonicalized
   output logic               nonfinite_o,   // with val_we_o: the value is NaN or infinite
@@ -79,6 +81,7 @@ module fga_qr_loader #(
     endcase
   end
   assign take = in_valid_i && in_ready_o;
+  assign val_req_o = in_valid_i && state_q == LVal;
 
   // The block's last word: the last value of the last column, or the second pattern
   // word of a last column without values.
