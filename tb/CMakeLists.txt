@@ -117,8 +117,37 @@ set(FGA_VERILATOR_ARGS --assert --x-assign unique --x-initial unique -O3
 # build type's -O3 the slow files took 40 % of the build's compile time (the
 # fga_top netlist's trace declarations alone 4 minutes) and a per-cycle file 3.5
 # times longer than at -O1; docs/verification.md gives the build and test times.
+#
+# Verilator's CMake support reads the list of the files it generates when CMake
+# configures, and re-runs Verilator in the build when a source changed; an RTL change
+# that adds, removes or renames a generated file (the split files are named by their
+# content) then left the build compiling the list of before ("has no member named"
+# errors until a clean). So the sources are configure dependencies, and a configure
+# that finds one newer than the last configure of the target (the arguments file that
+# verilate() writes at each configure) removes that file: verilate() then runs
+# Verilator at once, and the build compiles the new list.
 function(fga_verilate target)
   cmake_parse_arguments(FV "" "OPT_FAST" "" ${ARGN})
+  cmake_parse_arguments(FVA "COVERAGE;TRACE;TRACE_FST;SYSTEMC;TRACE_STRUCTS"
+    "PREFIX;TOP_MODULE;THREADS;TRACE_THREADS;DIRECTORY"
+    "SOURCES;VERILATOR_ARGS;INCLUDE_DIRS;OPT_SLOW;OPT_FAST;OPT_GLOBAL" ${ARGN})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FVA_SOURCES})
+  get_target_property(bdir ${target} BINARY_DIR)
+  set(vdir ${bdir}/CMakeFiles/${target}.dir/${FVA_PREFIX}.dir)
+  set(stamp ${vdir}/verilator_args.txt)
+  if(EXISTS ${stamp})
+    set(${FVA_PREFIX}_DEPS)
+    if(EXISTS ${vdir}/${FVA_PREFIX}_copy.cmake)
+      include(${vdir}/${FVA_PREFIX}_copy.cmake)  # ${FVA_PREFIX}_DEPS: the files it read
+    endif()
+    foreach(src ${FVA_SOURCES} ${${FVA_PREFIX}_DEPS})
+      if(EXISTS ${src} AND ${src} IS_NEWER_THAN ${stamp})
+        message(STATUS "Verilator: ${target}'s sources changed, re-Verilated now")
+        file(REMOVE ${stamp})
+        break()
+      endif()
+    endforeach()
+  endif()
   if(NOT FV_OPT_FAST)
     set(FV_OPT_FAST -O1)
   endif()
