@@ -95,6 +95,10 @@ package fga_pkg;
   // The Evaluate unit's reads of column k + 1 for q_{k+1} go row by row behind the
   // landing writes of reflection k - 1's job there, not after that job's end.
   localparam bit          QR_EARLY_Q     = 1'b1;
+  // Issue pipes per Update unit (docs/architecture.md, "Two issue pipes"): 1, its two
+  // job threads take turns on one multiply-add per lane; 2, each thread has its own
+  // (its own lanes, bank read port and v-buffer read port), so both issue every cycle.
+  localparam int unsigned QR_PIPES       = 2;
   localparam int unsigned QR_KBITS     = $clog2(QR_K);  // partial index width
   localparam int unsigned QR_ROW_BITS  = 6;   // row index; MaxRows <= 64
   localparam int unsigned QR_COL_BITS  = 6;   // column index and count; MaxCols <= 32

@@ -247,8 +247,9 @@ fga_qr_default(NU FGA_QR_NU)
 fga_qr_default(Lanes FGA_QR_LANES)
 fga_qr_default(Contexts FGA_QR_CONTEXTS)
 fga_qr_default(Groups FGA_QR_GROUPS)
+fga_qr_default(Pipes FGA_QR_PIPES)  # (a localparam: the issue pipes of every Update unit)
 message(STATUS "fga_qr_engine defaults: NU ${FGA_QR_NU}, Lanes ${FGA_QR_LANES}, "
-               "Contexts ${FGA_QR_CONTEXTS}, Groups ${FGA_QR_GROUPS}")
+               "Contexts ${FGA_QR_CONTEXTS}, Groups ${FGA_QR_GROUPS}, Pipes ${FGA_QR_PIPES}")
 # fga_qr_engine_model(<exe> <prefix> [verilator args]): one Verilated engine in <exe>.
 function(fga_qr_engine_model exe prefix)
   fga_verilate(${exe} PREFIX ${prefix} TOP_MODULE fga_qr_engine
@@ -257,7 +258,7 @@ function(fga_qr_engine_model exe prefix)
     VERILATOR_ARGS ${FGA_QR_VERILATOR_ARGS} ${ARGN})
 endfunction()
 set(FGA_QR_DEFS FGA_QR_NU=${FGA_QR_NU} FGA_QR_LANES=${FGA_QR_LANES}
-    FGA_QR_CONTEXTS=${FGA_QR_CONTEXTS} FGA_QR_GROUPS=${FGA_QR_GROUPS})
+    FGA_QR_CONTEXTS=${FGA_QR_CONTEXTS} FGA_QR_GROUPS=${FGA_QR_GROUPS} FGA_QR_PIPES=${FGA_QR_PIPES})
 
 add_executable(tb_fga_qr_engine qr/tb_fga_qr_engine.cpp)
 target_link_libraries(tb_fga_qr_engine PRIVATE fga_qr_tb)

@@ -1,9 +1,11 @@
 // fga_qr_bank: one column of every context of the QR engine's working blocks.
 //
-// 2^AddrBits words ({context, row}), one write port and three asynchronous read ports:
-// port 0 for the Update unit that owns the column, port 1 shared by the Evaluate unit's
-// lane 0, the forwarding copy and the output, port 2 for the Evaluate unit's lane 1. A LUT RAM on the FPGA; entries outside a block's pattern are never
-// written and read as whatever is there (the readers mask them to +0).
+// 2^AddrBits words ({context, row}), one write port and four asynchronous read ports:
+// ports 0 and 3 for the Update unit that owns the column (its issue pipes 0 and 1; port 3
+// is tied off and removed with one pipe), port 1 shared by the Evaluate unit's lane 0,
+// the forwarding copy and the output, port 2 for the Evaluate unit's lane 1. A LUT RAM
+// on the FPGA; entries outside a block's pattern are never written and read as whatever
+// is there (the readers mask them to +0).
 module fga_qr_bank #(
   parameter int unsigned AddrBits = 8
 ) (
@@ -16,7 +18,9 @@ module fga_qr_bank #(
   input  logic [AddrBits-1:0] raddr1_i,
   output logic [31:0]         rdata1_o,
   input  logic [AddrBits-1:0] raddr2_i,
-  output logic [31:0]         rdata2_o
+  output logic [31:0]         rdata2_o,
+  input  logic [AddrBits-1:0] raddr3_i,
+  output logic [31:0]         rdata3_o
 );
 
   logic [31:0] mem_q [2**AddrBits];
@@ -28,5 +32,6 @@ module fga_qr_bank #(
   assign rdata0_o = mem_q[raddr0_i];
   assign rdata1_o = mem_q[raddr1_i];
   assign rdata2_o = mem_q[raddr2_i];
+  assign rdata3_o = mem_q[raddr3_i];
 
 endmodule

@@ -64,6 +64,7 @@ module fga_qr_engine #(
   localparam bit          EarlyPivot = fga_pkg::QR_EARLY_PIVOT;  // the early pivot job
   localparam bit          EarlyFirst = fga_pkg::QR_EARLY_FIRST;  // ... before a non-pivot job
   localparam bit          EarlyQ     = fga_pkg::QR_EARLY_Q;      // q reads behind reflection k - 1
+  localparam int unsigned Pipes      = fga_pkg::QR_PIPES;        // issue pipes per Update unit
   localparam int unsigned ColBits  = $clog2(MaxCols);
   localparam int unsigned AddrBits = CtxBits + 6;
   localparam int unsigned UPG      = NU / Groups;                 // units per group
@@ -132,7 +133,7 @@ module fga_qr_engine #(
   // alone (a context's thread issues on its block's lane, ev_lane_q), so each has one
   // write port and maps to LUT RAM; a unit reads the one of its job's context's lane.
   // (One buffer written by both lanes was 8,192 flip-flops and their muxes at Contexts 2.)
-  logic [NU*32-1:0] vbuf_rd [2];
+  logic [NU*2*32-1:0] vbuf_rd [2];  // per Evaluate lane: unit u's pipe p at u * Pipes + p
 
   logic [31:0] cycles_q, blocks_q, lane_busy_q;
 
@@ -250,9 +251,18 @@ module fga_qr_engine #(
   // at its local index j / UPG; that unit's bank holds the column for every context of
   // the group.
   // ---------------------------------------------------------------------------
-  logic [AddrBits-1:0]    unit_rd_addr [NU];
-  logic [AddrBits-1:0]    unit_wr_addr [NU];
-  logic [NColsMax*32-1:0] unit_rd_data [NU];
+  // Per unit and pipe (index u * 2 + p): its bank read port and its write address; per
+  // unit and local column, the pipe whose address the column's write takes and that
+  // address.
+  logic [AddrBits-1:0]    unit_rd_addr [NU*2];
+  logic [AddrBits-1:0]    unit_wr_addr [NU*2];
+  logic [NColsMax*32-1:0] unit_rd_data [NU*2];
+  logic [NColsMax-1:0]    unit_wr_sel [NU];
+  logic [AddrBits-1:0]    col_waddr [NU*NColsMax];
+  always_comb
+    for (int u = 0; u < NU; u++)
+      for (int i = 0; i < NColsMax; i++)
+        col_waddr[u*NColsMax + i] = unit_wr_sel[u][i] ? unit_wr_addr[u*2 + 1] : unit_wr_addr[u*2];
   logic [NColsMax*32-1:0] unit_wr_data [NU];
   logic [NColsMax-1:0]    unit_wr_en [NU];
   // The banks' shared read ports: 1 (the Evaluate unit's lane 0, the copy, the output)
@@ -289,13 +299,13 @@ module fga_qr_engine #(
       if (Col < MaxCols) begin : g_col
         logic                we, ld_here, cp_here;
         logic [AddrBits-1:0] waddr;
-        logic [31:0]         wdata, rdata0;
+        logic [31:0]         wdata, rdata0, rdata3;
         // An Update unit's write goes first; the loader waits (ld_wr_block), then the
         // forwarding copy (cp_block).
         assign ld_here = ld_val_we && ld_col == 6'(Col) && 32'(ld_ctx) % Groups == Grp;
         assign cp_here = cp_go && cp_bcol == 6'(Col) && 32'(cp_dst) % Groups == Grp;
         assign we      = unit_wr_en[u][i] || ld_here || cp_here;
-        assign waddr   = unit_wr_en[u][i] ? unit_wr_addr[u] :
+        assign waddr   = unit_wr_en[u][i] ? col_waddr[u*NColsMax + i] :
                          ld_here ? {ld_ctx, ld_row} : {cp_dst, cp_brow};
         assign wdata   = unit_wr_en[u][i] ? unit_wr_data[u][i*32 +: 32] :
                          ld_here ? ld_val_data : cp_data;
@@ -304,17 +314,21 @@ module fga_qr_engine #(
           .we_i    (we),
           .waddr_i (waddr),
           .wdata_i (wdata),
-          .raddr0_i(unit_rd_addr[u]),
+          .raddr0_i(unit_rd_addr[u*2]),
           .rdata0_o(rdata0),
+          .raddr3_i(unit_rd_addr[u*2 + 1]),
+          .rdata3_o(rdata3),
           .raddr1_i(aux_addr),
           .rdata1_o(bank_aux_data[u*NColsMax + i]),
           .raddr2_i(aux2_addr),
           .rdata2_o(bank_aux2_data[u*NColsMax + i])
         );
-        assign unit_rd_data[u][i*32 +: 32] = rdata0;
+        assign unit_rd_data[u*2][i*32 +: 32]     = rdata0;
+        assign unit_rd_data[u*2 + 1][i*32 +: 32] = rdata3;
       end else begin : g_none
         // No column here: reads +0, never chosen.
-        assign unit_rd_data[u][i*32 +: 32] = 32'd0;
+        assign unit_rd_data[u*2][i*32 +: 32]     = 32'd0;
+        assign unit_rd_data[u*2 + 1][i*32 +: 32] = 32'd0;
         assign bank_aux_data[u*NColsMax + i] = 32'd0;
         assign bank_aux2_data[u*NColsMax + i] = 32'd0;
       end
@@ -611,7 +625,7 @@ module fga_qr_engine #(
     always_ff @(posedge clk_i) begin
       if (ev_v_we[l]) mem_q[ev_v_addr[l*(CtxBits+7) +: CtxBits+7]] <= ev_v_data[l*32 +: 32];
     end
-    for (genvar u = 0; u < NU; u++) begin : g_read
+    for (genvar u = 0; u < NU * Pipes; u++) begin : g_read
       assign vbuf_rd[l][u*32 +: 32] = mem_q[u_v_addr[u]];
     end
   end
@@ -631,8 +645,8 @@ module fga_qr_engine #(
   logic [63:0]              u_done_s [NU];
   logic [NColsMax-1:0]      u_done_cols [NU];
   logic [4:0]               u_done_flags [NU];
-  logic [3:0]               u_busy_lanes [NU];
-  logic [CtxBits+6:0]       u_v_addr [NU];
+  logic [4:0]               u_busy_lanes [NU];
+  logic [CtxBits+6:0]       u_v_addr [NU*2];  // unit u's pipe p at u * Pipes + p
   logic [NColsMax-1:0]      u_pick [NU];      // local columns given lanes in this cycle's job
   logic [63:0]              job_s_of [NU];    // the rows of the job given out
 
@@ -801,39 +815,52 @@ module fga_qr_engine #(
     assign job_ctx[u]   = ctx;
     assign job_slot[u]  = slot;
 
-    logic [NCols*32-1:0] rd_data, wr_data;
-    logic [NCols-1:0]    rd_present;
-    logic [NCols-1:0]    wr_en, done_cols;
+    logic [Pipes*NCols*32-1:0] rd_data;
+    logic [NCols*32-1:0] wr_data;
+    logic [Pipes*NCols-1:0] rd_present;
+    logic [Pipes*AddrBits-1:0] rd_addr, wr_addr;
+    logic [Pipes*(CtxBits+7)-1:0] v_addr;
+    logic [Pipes*32-1:0] v_data;
+    logic [NCols-1:0]    wr_en, wr_sel, done_cols;
     logic [1:0]          th_act_o;
     logic [2*CtxBits-1:0] th_ctx_o;
     logic [11:0]         th_k_o;
     logic [2*NCols-1:0]  th_cols_o;
     logic [13:0]         th_bound_o;
-    assign rd_data = unit_rd_data[u][NCols*32-1:0];
-    // The pattern bit of each of the unit's columns at its read address. The context is
-    // selected explicitly: an index ctx * MaxCols + i would make Yosys build a mux over
-    // every context's every column for each i.
-    always_comb begin
-      for (int i = 0; i < NCols; i++) begin
-        rd_present[i] = 1'b0;
-        for (int c = 0; c < Contexts; c++)
-          if (unit_rd_addr[u][AddrBits-1:6] == CtxBits'(c))
-            rd_present[i] = pat_q[c*MaxCols + LU + i*UPG][unit_rd_addr[u][5:0]];
+    for (genvar p = 0; p < 2; p++) begin : g_pipe
+      if (p < Pipes) begin : g_on
+        assign unit_rd_addr[u*2 + p] = rd_addr[p*AddrBits +: AddrBits];
+        assign unit_wr_addr[u*2 + p] = wr_addr[p*AddrBits +: AddrBits];
+        assign u_v_addr[u*Pipes + p] = v_addr[p*(CtxBits+7) +: CtxBits+7];
+        assign rd_data[p*NCols*32 +: NCols*32] = unit_rd_data[u*2 + p][NCols*32-1:0];
+        // The pattern bit of each of the unit's columns at the pipe's read address. The
+        // context is selected explicitly: an index ctx * MaxCols + i would make Yosys build
+        // a mux over every context's every column for each i.
+        always_comb begin
+          for (int i = 0; i < NCols; i++) begin
+            rd_present[p*NCols + i] = 1'b0;
+            for (int c = 0; c < Contexts; c++)
+              if (unit_rd_addr[u*2 + p][AddrBits-1:6] == CtxBits'(c))
+                rd_present[p*NCols + i] = pat_q[c*MaxCols + LU + i*UPG][unit_rd_addr[u*2 + p][5:0]];
+          end
+        end
+        // v from the buffer of the lane that the job's context issues on.
+        logic v_lane;
+        always_comb begin
+          v_lane = 1'b0;
+          for (int c = 0; c < Contexts; c++)
+            if (u_v_addr[u*Pipes + p][CtxBits+6:7] == CtxBits'(c)) v_lane = ev_lane_q[c];
+`ifdef FGA_MUTANTS
+          if (mutant == fga_pkg::MUT_QR_VLANE) v_lane = !v_lane;
+`endif
+        end
+        assign v_data[p*32 +: 32] = v_lane ? vbuf_rd[1][(u*Pipes + p)*32 +: 32] :
+                                             vbuf_rd[0][(u*Pipes + p)*32 +: 32];
+      end else begin : g_off
+        assign unit_rd_addr[u*2 + p] = '0;
+        assign unit_wr_addr[u*2 + p] = '0;
       end
     end
-
-    // v from the buffer of the lane that the job's context issues on.
-    logic        v_lane;
-    logic [31:0] v_data;
-    always_comb begin
-      v_lane = 1'b0;
-      for (int c = 0; c < Contexts; c++)
-        if (u_v_addr[u][CtxBits+6:7] == CtxBits'(c)) v_lane = ev_lane_q[c];
-`ifdef FGA_MUTANTS
-      if (mutant == fga_pkg::MUT_QR_VLANE) v_lane = !v_lane;
-`endif
-    end
-    assign v_data = v_lane ? vbuf_rd[1][u*32 +: 32] : vbuf_rd[0][u*32 +: 32];
 
     fga_qr_update #(
       .Lanes  (Lanes),
@@ -859,13 +886,14 @@ module fga_qr_engine #(
       .slot_vrow_i   (slot_vrow_flat),
       .job_lane_en_i (job_lane_en[u]),
       .job_lane_col_i(job_lane_col[u]),
-      .v_addr_o      (u_v_addr[u]),
+      .v_addr_o      (v_addr),
       .v_data_i      (v_data),
-      .rd_addr_o     (unit_rd_addr[u]),
+      .rd_addr_o     (rd_addr),
       .rd_data_i     (rd_data),
       .rd_present_i  (rd_present),
       .wr_en_o       (wr_en),
-      .wr_addr_o     (unit_wr_addr[u]),
+      .wr_sel_o      (wr_sel),
+      .wr_addr_o     (wr_addr),
       .wr_data_o     (wr_data),
       .done_o        (u_done[u]),
       .done_ctx_o    (u_done_ctx[u]),
@@ -891,9 +919,11 @@ module fga_qr_engine #(
     end
     always_comb begin
       unit_wr_en[u]   = '0;
+      unit_wr_sel[u]  = '0;
       unit_wr_data[u] = '0;
       u_done_cols[u]  = '0;
       unit_wr_en[u][NCols-1:0]         = wr_en;
+      unit_wr_sel[u][NCols-1:0]        = wr_sel;
       unit_wr_data[u][NCols*32-1:0]    = wr_data;
       u_done_cols[u][NCols-1:0]        = done_cols;
     end
@@ -1244,11 +1274,12 @@ module fga_qr_engine #(
   always_comb begin
     for (int c = 0; c < Contexts; c++) begin
       logic [5:0] k;
+      logic [AddrBits-1:0] wa;
       k  = kev_q[c];
       pend_d[c] = pend_q[c];
-      if (unit_wr_en[unit_of(c, k)][local_of(k)] &&
-          unit_wr_addr[unit_of(c, k)][AddrBits-1:6] == CtxBits'(c))
-        pend_d[c][unit_wr_addr[unit_of(c, k)][5:0]] = 1'b0;
+      wa = col_waddr[unit_of(c, k)*NColsMax + local_of(k)];
+      if (unit_wr_en[unit_of(c, k)][local_of(k)] && wa[AddrBits-1:6] == CtxBits'(c))
+        pend_d[c][wa[5:0]] = 1'b0;
       if (job_valid[unit_of(c, k)] && job_ctx[unit_of(c, k)] == CtxBits'(c) &&
           u_pick[unit_of(c, k)][local_of(k)])
         pend_d[c] = job_s_of[unit_of(c, k)];
@@ -1582,11 +1613,13 @@ module fga_qr_engine #(
   assert property (@(posedge clk_i) disable iff (!rst_ni)
                    (ld_val_we || ld_pat_we) |-> in_load[ld_ctx]);
   for (genvar u = 0; u < NU; u++) begin : g_wr_checks
-    logic               we;
-    logic [CtxBits-1:0] wctx;
-    assign we   = unit_wr_en[u] != '0;
-    assign wctx = unit_wr_addr[u][AddrBits-1:6];
-    assert property (@(posedge clk_i) disable iff (!rst_ni) we |-> may_write[wctx]);
+    for (genvar i = 0; i < NColsMax; i++) begin : g_col
+      logic               we;
+      logic [CtxBits-1:0] wctx;
+      assign we   = unit_wr_en[u][i];
+      assign wctx = col_waddr[u*NColsMax + i][AddrBits-1:6];
+      assert property (@(posedge clk_i) disable iff (!rst_ni) we |-> may_write[wctx]);
+    end
   end
   // The output queue holds each allocated context at most once.
   assert property (@(posedge clk_i) disable iff (!rst_ni) ld_hdr |-> 32'(oq_n_q) < Contexts);

@@ -17,19 +17,25 @@
 //   U phase   for r in S: y_r := y_r - t * v_r, written back to the bank
 //   done      one-cycle pulse when the last write lands; the engine then marks the columns
 //
-// One operation issues per cycle, from the thread holding the chain's next pivot if it
-// can go, else from the older thread, else from the younger: one job's reduction and
-// waits are the other job's issue cycles. Every operation waits for its operands
+// With one issue pipe (Pipes = 1) one operation issues per cycle, from the thread holding
+// the chain's next pivot if it can go, else from the older thread, else from the younger:
+// one job's reduction and waits are the other job's issue cycles. With two, each thread
+// has a pipe of its own (its own lanes, bank read port and v-buffer read port) and both
+// issue in a cycle, except two U-phase rows that would write one column's bank in one
+// cycle (the same local column of two contexts): then the first as above goes alone.
+// Every operation waits for its operands
 // (per-partial ready counters) and a tree add, which enters the adder directly, for an
 // adder slot not taken by a multiply issued QR_MUL_LAT cycles before.
 //
 // Entries outside a column's pattern are structural zeros (rd_present_i, read with the
-// data): read as +0, and a D-phase term there is absent. Decisions go through one issue register; the banks and the v
-// buffer are read asynchronously in the cycle after the decision.
+// data): read as +0, and a D-phase term there is absent. Decisions go through the pipe's
+// issue register; the banks and the v buffer are read asynchronously in the cycle after
+// the decision.
 module fga_qr_update #(
   parameter int unsigned Lanes   = 4,
   parameter int unsigned NCols   = 8,  // columns (banks) of this unit
   parameter int unsigned CtxBits = 2,
+  parameter int unsigned Pipes   = fga_pkg::QR_PIPES,  // issue pipes: 1 or 2
   // Derived; leave at their defaults.
   parameter int unsigned LocBits = (NCols > 1) ? $clog2(NCols) : 1,
   parameter int unsigned Slots   = 2 ** (CtxBits + 1)  // reflection slots {context, k mod 2}
@@ -55,15 +61,16 @@ module fga_qr_update #(
   input  logic [Slots*64-1:0]      slot_vrow_i,     // rows already in the v buffer
   // Norm down-dating: the job holding the next pivot column (k + 1) holds its scale
   input  logic [Slots-1:0]         slot_hold_i,
-  // v buffer
-  output logic [CtxBits+6:0]       v_addr_o,        // {context, slot, row}
-  input  logic [31:0]              v_data_i,
-  // Column banks
-  output logic [CtxBits+5:0]       rd_addr_o,       // {context, row}
-  input  logic [NCols*32-1:0]      rd_data_i,
-  input  logic [NCols-1:0]         rd_present_i,    // the entry may be non-zero (pattern bit)
+  // v buffer, one read per pipe
+  output logic [Pipes*(CtxBits+7)-1:0] v_addr_o,    // {context, slot, row}
+  input  logic [Pipes*32-1:0]      v_data_i,
+  // Column banks, one read port per pipe
+  output logic [Pipes*(CtxBits+6)-1:0] rd_addr_o,   // {context, row}
+  input  logic [Pipes*NCols*32-1:0] rd_data_i,
+  input  logic [Pipes*NCols-1:0]   rd_present_i,    // the entry may be non-zero (pattern bit)
   output logic [NCols-1:0]         wr_en_o,
-  output logic [CtxBits+5:0]       wr_addr_o,
+  output logic [NCols-1:0]         wr_sel_o,        // the pipe whose address the write takes
+  output logic [Pipes*(CtxBits+6)-1:0] wr_addr_o,
   output logic [NCols*32-1:0]      wr_data_o,
   // Completion
   output logic                     done_o,
@@ -71,7 +78,7 @@ module fga_qr_update #(
   output logic [63:0]              done_s_o,
   output logic [NCols-1:0]         done_cols_o,     // local columns that took the reflection
   output fga_pkg::fp_status_t      done_flags_o,
-  output logic [3:0]               busy_lanes_o,    // lanes issuing a multiply-add this cycle
+  output logic [4:0]               busy_lanes_o,    // lanes issuing a multiply-add this cycle
   // Each thread's job and the rows of its columns whose writes have landed (all rows
   // below th_bound_o; 64: every row), for the Evaluate unit's q reads behind it
   output logic [1:0]               th_act_o,
@@ -81,8 +88,10 @@ module fga_qr_update #(
   output logic [13:0]              th_bound_o
 );
 
-  if (Lanes < 1 || Lanes > 8 || NCols < 1 || NCols > 32) begin : g_param_check
-    $error("fga_qr_update: Lanes 1..8 and NCols 1..32, got %0d and %0d", Lanes, NCols);
+  if (Lanes < 1 || Lanes > 8 || NCols < 1 || NCols > 32 || Pipes < 1 || Pipes > 2)
+  begin : g_param_check
+    $error("fga_qr_update: Lanes 1..8, NCols 1..32 and Pipes 1..2, got %0d, %0d and %0d",
+           Lanes, NCols, Pipes);
   end
 
   // Ready counters: a value v set by a decision in cycle X reaches 0 in cycle X + 1 + v,
@@ -116,8 +125,6 @@ module fga_qr_update #(
   logic                     slot_q [2];
   logic [5:0]               k_q [2];
   logic [63:0]              s_q [2];
-  logic [Lanes-1:0]         lane_en_q [2];
-  logic [Lanes*LocBits-1:0] lane_col_q [2];
   logic [63:0]              rem_q [2];
   logic [63:0]              rem_d [2];
   logic [2:0]               step_q [2];     // tree step 0 .. K - 2
@@ -139,12 +146,25 @@ module fga_qr_update #(
   logic                     vgate_q [2];
   logic                     kill_q [2];     // a null reflection: no write, no flag, no fill
   logic [6:0]               pred_row_q [2*PredLag];  // {thread, age}
-  logic [MulSlack-1:0]      addhist_q, addhist_d;  // a multiply-add issued 1..M cycles ago
+  logic [MulSlack-1:0]      addhist_q [2];  // per pipe: a multiply-add issued 1..M cycles ago
+  logic [MulSlack-1:0]      addhist_d [2];
+  logic [Lanes-1:0]         lane_en_q [2];
+  logic [Lanes*LocBits-1:0] lane_col_q [2];
+  logic [NCols-1:0]         cols_of_thread [2];
+
+  // Thread t's pipe.
+  function automatic logic pipe_of(input logic t);
+    pipe_of = (Pipes == 2) ? t : 1'b0;
+  endfunction
 
   logic       take;
   logic       take_thread;
-  logic       dt;  // the thread whose done pulse this is (one at a time)
-  assign dt = (ph_q[1] == TDrain && wait_q[1] == 4'd0 && !pred_q[1]);
+  logic [1:0] dready;  // the thread's last write lands in this cycle's bank write (or later)
+  logic       dt;      // the thread whose done pulse this is (one at a time: thread 1 first)
+  for (genvar t = 0; t < 2; t++) begin : g_dready
+    assign dready[t] = ph_q[t] == TDrain && wait_q[t] == 4'd0 && !pred_q[t];
+  end
+  assign dt = dready[1];
 
   assign job_ready_o = (ph_q[0] == TIdle) || (ph_q[1] == TIdle);
   assign take        = job_valid_i && job_ready_o;
@@ -200,7 +220,7 @@ module fga_qr_update #(
         TTree: begin
           op[t]  = fga_pkg::LaneTree;
           can[t] = rdy_q[{t[0], qa[t]}] <= 4'd1 && rdy_q[{t[0], qb[t]}] <= 4'd1 &&
-                   !addhist_q[MulSlack-1];
+                   !addhist_q[pipe_of(t[0])][MulSlack-1];
         end
         TRow: begin
           // The pivot row's term, into partial 0 (part[t] = 0), once v_0 is known.
@@ -224,31 +244,6 @@ module fga_qr_update #(
     end
   end
 
-  // The thread that issues: the pivot's, else the older, else the younger.
-  logic go, who;
-  always_comb begin
-    logic first;
-    first = older_q;
-    if (pivot_q[0] && !pivot_q[1] && ph_q[0] != TIdle) first = 1'b0;
-    if (pivot_q[1] && !pivot_q[0] && ph_q[1] != TIdle) first = 1'b1;
-    // An early job's predecessor goes first: its writes are what the early job reads.
-    if (pred_q[0]) first = 1'b1;
-    if (pred_q[1]) first = 1'b0;
-    go  = can[first] || can[!first];
-    who = can[first] ? first : !first;
-  end
-
-  // Issue register: the decision of the previous cycle, as the lanes see it.
-  logic              iss_valid_q;
-  fga_pkg::lane_op_e iss_op_q;
-  logic              iss_t_q;
-  logic [5:0]        iss_row_q;
-  logic [KBits-1:0]  iss_q_q, iss_qa_q, iss_qb_q;
-  // An early job's row in its predecessor's rows: the predecessor's columns hold it (a
-  // fill the pattern takes only at that job's completion); the early job's other columns
-  // (already past that reflection, without a term in it) do not.
-  logic [NCols-1:0]  iss_pcols_q;
-  logic [NCols-1:0]  cols_of_thread [2];
   always_comb begin
     for (int t = 0; t < 2; t++) begin
       cols_of_thread[t] = '0;
@@ -257,13 +252,58 @@ module fga_qr_update #(
     end
   end
 
+  // The thread that issues on each pipe. One pipe: the pivot's, else the older, else the
+  // younger. Two: each thread on its own, but of two U-phase rows whose writes would meet
+  // in a column's bank the first (as with one pipe) goes alone.
+  logic go [2];
+  logic who [2];
+  always_comb begin
+    logic first;
+    first = older_q;
+    if (pivot_q[0] && !pivot_q[1] && ph_q[0] != TIdle) first = 1'b0;
+    if (pivot_q[1] && !pivot_q[0] && ph_q[1] != TIdle) first = 1'b1;
+    // An early job's predecessor goes first: its writes are what the early job reads.
+    if (pred_q[0]) first = 1'b1;
+    if (pred_q[1]) first = 1'b0;
+    if (Pipes == 1) begin
+      go[0]  = can[first] || can[!first];
+      who[0] = can[first] ? first : !first;
+      go[1]  = 1'b0;
+      who[1] = 1'b1;
+    end else begin
+      go[0]  = can[0];
+      who[0] = 1'b0;
+      go[1]  = can[1];
+      who[1] = 1'b1;
+      if (can[0] && can[1] && op[0] == fga_pkg::LaneUpd && op[1] == fga_pkg::LaneUpd &&
+          (cols_of_thread[0] & cols_of_thread[1]) != '0) begin
+        if (first) go[0] = 1'b0;
+        else go[1] = 1'b0;
+      end
+    end
+  end
+
+  // Issue registers, per pipe: the decision of the previous cycle, as the lanes see it.
+  logic [1:0]        iss_valid_q;
+  fga_pkg::lane_op_e iss_op_q [2];
+  logic              iss_t_q [2];
+  logic [5:0]        iss_row_q [2];
+  logic [KBits-1:0]  iss_q_q [2];
+  logic [KBits-1:0]  iss_qa_q [2];
+  logic [KBits-1:0]  iss_qb_q [2];
+  // An early job's row in its predecessor's rows: the predecessor's columns hold it (a
+  // fill the pattern takes only at that job's completion); the early job's other columns
+  // (already past that reflection, without a term in it) do not.
+  logic [NCols-1:0]  iss_pcols_q [2];
+
   // ---------------------------------------------------------------------------
   // Thread state
   // ---------------------------------------------------------------------------
   always_comb begin
     older_d   = older_q;
-    addhist_d = {addhist_q[MulSlack-2:0], go && (op[who] == fga_pkg::LaneDot ||
-                                                 op[who] == fga_pkg::LaneUpd)};
+    for (int p = 0; p < 2; p++)
+      addhist_d[p] = {addhist_q[p][MulSlack-2:0],
+                      go[p] && (op[who[p]] == fga_pkg::LaneDot || op[who[p]] == fga_pkg::LaneUpd)};
     done_o    = 1'b0;
     for (int i = 0; i < 2 * K; i++) rdy_d[i] = (rdy_q[i] != 4'd0) ? rdy_q[i] - 4'd1 : 4'd0;
     for (int t = 0; t < 2; t++) begin
@@ -272,13 +312,14 @@ module fga_qr_update #(
       step_d[t] = step_q[t];
       trdy_d[t] = (trdy_q[t] != 4'd0) ? trdy_q[t] - 4'd1 : 4'd0;
       wait_d[t] = (wait_q[t] != 4'd0) ? wait_q[t] - 4'd1 : 4'd0;
-      if (ph_q[t] == TDrain && wait_q[t] == 4'd0 && !pred_q[t]) begin
-        // The last write lands in this cycle's bank write.
+      if (dready[t] && dt == t[0]) begin
+        // The last write lands in this cycle's bank write (or landed: the other thread's
+        // done pulse went first).
         done_o  = 1'b1;
         ph_d[t] = TIdle;
         older_d = !t[0];
       end
-      if (go && who == t[0]) begin
+      if (go[pipe_of(t[0])] && who[pipe_of(t[0])] == t[0]) begin
         unique case (ph_q[t])
           TInit: begin
             ph_d[t]   = (rem_q[t] == 64'd0) ? TTree : TDot;  // S = {k}
@@ -352,9 +393,11 @@ module fga_qr_update #(
       end
       for (int i = 0; i < 2 * PredLag; i++) pred_row_q[i] <= '0;
       older_q     <= 1'b0;
-      addhist_q   <= '0;
-      iss_valid_q <= 1'b0;
-      iss_op_q    <= fga_pkg::LaneNop;
+      iss_valid_q <= '0;
+      for (int p = 0; p < 2; p++) begin
+        addhist_q[p] <= '0;
+        iss_op_q[p]  <= fga_pkg::LaneNop;
+      end
     end else begin
       for (int t = 0; t < 2; t++) begin
         ph_q[t]   <= ph_d[t];
@@ -384,20 +427,25 @@ module fga_qr_update #(
         kill_q[take_thread]  <= 1'b0;
       end
       older_q     <= older_d;
-      addhist_q   <= addhist_d;
-      iss_valid_q <= go;
-      iss_op_q    <= op[who];
+      for (int p = 0; p < 2; p++) begin
+        addhist_q[p]   <= addhist_d[p];
+        iss_valid_q[p] <= go[p];
+        iss_op_q[p]    <= op[who[p]];
+      end
     end
   end
 
   // Datapath and job registers: not reset.
   always_ff @(posedge clk_i) begin
-    iss_t_q       <= who;
-    iss_row_q     <= row[who];
-    iss_q_q       <= (op[who] == fga_pkg::LaneTree) ? qa[who] : part[who];
-    iss_qa_q      <= qa[who];
-    iss_qb_q      <= qb[who];
-    iss_pcols_q   <= (pred_q[who] && s_q[!who][row[who]]) ? cols_of_thread[!who] : '0;
+    for (int p = 0; p < 2; p++) begin
+      iss_t_q[p]     <= who[p];
+      iss_row_q[p]   <= row[who[p]];
+      iss_q_q[p]     <= (op[who[p]] == fga_pkg::LaneTree) ? qa[who[p]] : part[who[p]];
+      iss_qa_q[p]    <= qa[who[p]];
+      iss_qb_q[p]    <= qb[who[p]];
+      iss_pcols_q[p] <= (pred_q[who[p]] && s_q[!who[p]][row[who[p]]]) ? cols_of_thread[!who[p]] :
+                                                                        '0;
+    end
     if (take) begin
       ctx_q[take_thread]      <= job_ctx_i;
       slot_q[take_thread]     <= job_slot_i;
@@ -409,102 +457,134 @@ module fga_qr_update #(
   end
 
   // ---------------------------------------------------------------------------
-  // Lanes
+  // Lanes: Lanes per pipe (with one pipe, a bank of partials per thread in each lane)
   // ---------------------------------------------------------------------------
-  logic [CtxBits-1:0]       iss_ctx;
-  logic [Lanes-1:0]         iss_lane_en;
-  logic [Lanes*LocBits-1:0] iss_lane_col;
-  assign iss_ctx      = ctx_q[iss_t_q];
-  assign iss_lane_en  = lane_en_q[iss_t_q];
-  assign iss_lane_col = lane_col_q[iss_t_q];
-  logic [31:0] iss_beta;  // the scale's beta, from the job's (published) slot
-  assign iss_beta     = slot_beta_i[{iss_ctx, slot_q[iss_t_q]}*32 +: 32];
-  assign rd_addr_o    = {iss_ctx, iss_row_q};
-  assign v_addr_o     = {iss_ctx, slot_q[iss_t_q], iss_row_q};
-
-  logic [Lanes-1:0]    lane_wr_valid, lane_wr_bank, lane_idle;
-  logic [Lanes*6-1:0]  lane_wr_row;
-  logic [Lanes*32-1:0] lane_wr_data;
-  logic [Lanes*10-1:0] lane_flags;
+  localparam int unsigned LBanks = 3 - Pipes;
+  logic [Lanes-1:0]    lane_wr_valid [2];
+  logic [Lanes-1:0]    lane_wr_bank [2];
+  logic [Lanes*6-1:0]  lane_wr_row [2];
+  logic [Lanes*32-1:0] lane_wr_data [2];
+  logic [Lanes*5-1:0]  thr_flags [2];  // per thread, each lane's flags of the thread's bank
+  logic [Lanes-1:0]    lane_idle [2];
   logic                unused_lane;  // only lane 0's bank tag is needed; idle is for asserts
-  assign unused_lane = ^{lane_wr_bank, lane_idle};
+  assign unused_lane = ^{lane_wr_bank[0], lane_wr_bank[1], lane_idle[0], lane_idle[1]};
 
-  for (genvar l = 0; l < Lanes; l++) begin : g_lane
-    logic [LocBits-1:0] col;
-    logic               present;
-    logic [31:0]        y;
-    logic [63:0]        unused_acc0;  // the scale reads partial 0 inside the lane
-    assign col  = iss_lane_col[l*LocBits +: LocBits];
-    // A structural zero reads as +0, whatever the bank holds there.
-    // (Before its predecessor is done, an early job's columns hold that reflection's rows
-    // too, which the pattern takes at the predecessor's completion.)
-    assign present = rd_present_i[col] || iss_pcols_q[col];
-    assign y       = present ? rd_data_i[col*32 +: 32] : fga_pkg::FP_POS_ZERO;
+  for (genvar p = 0; p < 2; p++) begin : g_pipe
+    if (p < Pipes) begin : g_on
+      logic [CtxBits-1:0]       ictx;
+      logic [Lanes-1:0]         ilane_en;
+      logic [Lanes*LocBits-1:0] ilane_col;
+      logic [31:0]              ibeta;  // the scale's beta, from the job's (published) slot
+      assign ictx      = ctx_q[iss_t_q[p]];
+      assign ilane_en  = lane_en_q[iss_t_q[p]];
+      assign ilane_col = lane_col_q[iss_t_q[p]];
+      assign ibeta     = slot_beta_i[{ictx, slot_q[iss_t_q[p]]}*32 +: 32];
+      assign rd_addr_o[p*(CtxBits+6) +: CtxBits+6] = {ictx, iss_row_q[p]};
+      assign v_addr_o[p*(CtxBits+7) +: CtxBits+7]  = {ictx, slot_q[iss_t_q[p]], iss_row_q[p]};
 
-    fga_qr_lane #(.Banks(2)) u_lane (
-      .clk_i      (clk_i),
-      .rst_ni     (rst_ni),
-      .op_valid_i (iss_valid_q && iss_lane_en[l]),
-      .op_i       (iss_op_q),
-      .a_i        ((iss_op_q == fga_pkg::LaneMul) ? iss_beta : v_data_i),
-      .b_i        (y),
-      .present_i  (present),
-      .q_i        (iss_q_q),
-      .qa_i       (iss_qa_q),
-      .qb_i       (iss_qb_q),
-      .row_i      (iss_row_q),
-      .bank_i     (iss_t_q),
-      .wr_valid_o (lane_wr_valid[l]),
-      .wr_bank_o  (lane_wr_bank[l]),
-      .wr_row_o   (lane_wr_row[l*6 +: 6]),
-      .wr_data_o  (lane_wr_data[l*32 +: 32]),
-      .acc0_o     (unused_acc0),
-      .flags_o    (lane_flags[l*10 +: 10]),
-      .idle_o     (lane_idle[l])
-    );
+      for (genvar l = 0; l < Lanes; l++) begin : g_lane
+        logic [LocBits-1:0]  col;
+        logic                present;
+        logic [31:0]         y;
+        logic [LBanks*5-1:0] flags;
+        logic [LBanks*32-1:0] unused_acc0;  // the scale reads partial 0 inside the lane
+        assign col  = ilane_col[l*LocBits +: LocBits];
+        // A structural zero reads as +0, whatever the bank holds there.
+        // (Before its predecessor is done, an early job's columns hold that reflection's
+        // rows too, which the pattern takes at the predecessor's completion.)
+        assign present = rd_present_i[p*NCols + 32'(col)] || iss_pcols_q[p][col];
+        assign y       = present ? rd_data_i[(p*NCols + 32'(col))*32 +: 32] :
+                                   fga_pkg::FP_POS_ZERO;
+
+        fga_qr_lane #(.Banks(LBanks)) u_lane (
+          .clk_i      (clk_i),
+          .rst_ni     (rst_ni),
+          .op_valid_i (iss_valid_q[p] && ilane_en[l]),
+          .op_i       (iss_op_q[p]),
+          .a_i        ((iss_op_q[p] == fga_pkg::LaneMul) ? ibeta : v_data_i[p*32 +: 32]),
+          .b_i        (y),
+          .present_i  (present),
+          .q_i        (iss_q_q[p]),
+          .qa_i       (iss_qa_q[p]),
+          .qb_i       (iss_qb_q[p]),
+          .row_i      (iss_row_q[p]),
+          .bank_i     ((Pipes == 1) ? iss_t_q[p] : 1'b0),
+          .wr_valid_o (lane_wr_valid[p][l]),
+          .wr_bank_o  (lane_wr_bank[p][l]),
+          .wr_row_o   (lane_wr_row[p][l*6 +: 6]),
+          .wr_data_o  (lane_wr_data[p][l*32 +: 32]),
+          .acc0_o     (unused_acc0),
+          .flags_o    (flags),
+          .idle_o     (lane_idle[p][l])
+        );
+        if (Pipes == 1) begin : g_banks
+          assign thr_flags[0][l*5 +: 5] = flags[4:0];
+          assign thr_flags[1][l*5 +: 5] = flags[LBanks*5-1 -: 5];
+        end else begin : g_bank
+          assign thr_flags[p][l*5 +: 5] = flags[4:0];
+        end
+      end
+    end else begin : g_off
+      assign lane_wr_valid[p] = '0;
+      assign lane_wr_bank[p]  = '0;
+      assign lane_wr_row[p]   = '0;
+      assign lane_wr_data[p]  = '0;
+      assign lane_idle[p]     = '1;
+    end
   end
 
-  // Lane results to the banks of their columns. One operation issues per cycle, so the
-  // writes of a cycle are one thread's (lane 0's bank), one row.
-  logic                     wt;
-  logic [Lanes-1:0]         wr_lane_en;
-  logic [Lanes*LocBits-1:0] wr_lane_col;
-  assign wt          = lane_wr_bank[0];
-  assign wr_lane_en  = lane_en_q[wt];
-  assign wr_lane_col = lane_col_q[wt];
+  // Lane results to the banks of their columns. A pipe's writes of a cycle are one
+  // thread's (its lane 0's bank), one row; two pipes never write one column in a cycle.
+  logic                     wt [2];
+  logic [Lanes-1:0]         wr_lane_en [2];
+  logic [Lanes*LocBits-1:0] wr_lane_col [2];
+  always_comb begin
+    for (int p = 0; p < 2; p++) begin
+      wt[p]          = (Pipes == 1) ? lane_wr_bank[0][0] : p[0];
+      wr_lane_en[p]  = lane_en_q[wt[p]];
+      wr_lane_col[p] = lane_col_q[wt[p]];
+    end
+  end
+  for (genvar p = 0; p < Pipes; p++) begin : g_wr_addr
+    assign wr_addr_o[p*(CtxBits+6) +: CtxBits+6] = {ctx_q[wt[p]], lane_wr_row[p][5:0]};
+  end
 
-  // Per column, an AND-OR over the lanes that hold it (at most one: the lanes' columns
-  // are distinct), not a part-select at a run-time offset, which Yosys maps to a shifter
-  // of all NCols x 32 bits per lane.
+  // Per column, an AND-OR over the lanes that hold it (at most one a pipe: a job's lanes'
+  // columns are distinct), not a part-select at a run-time offset, which Yosys maps to a
+  // shifter of all NCols x 32 bits per lane.
   always_comb begin
     wr_en_o   = '0;
+    wr_sel_o  = '0;
     wr_data_o = '0;
     for (int c = 0; c < NCols; c++) begin
-      for (int l = 0; l < Lanes; l++) begin
-        if (wr_lane_en[l] && lane_wr_valid[l] && 32'(wr_lane_col[l*LocBits +: LocBits]) == c) begin
-          wr_en_o[c]          = 1'b1;
-          wr_data_o[c*32 +: 32] = wr_data_o[c*32 +: 32] | lane_wr_data[l*32 +: 32];
+      for (int p = 0; p < Pipes; p++) begin
+        for (int l = 0; l < Lanes; l++) begin
+          if (wr_lane_en[p][l] && lane_wr_valid[p][l] &&
+              32'(wr_lane_col[p][l*LocBits +: LocBits]) == c) begin
+            wr_en_o[c]            = 1'b1;
+            wr_sel_o[c]           = p[0];
+            wr_data_o[c*32 +: 32] = wr_data_o[c*32 +: 32] | lane_wr_data[p][l*32 +: 32];
+          end
         end
       end
     end
   end
-  assign wr_addr_o = {ctx_q[wt], lane_wr_row[5:0]};
 
-  // Completion of the thread in TDrain whose wait ran out (one at a time: their last
-  // writes are in different cycles).
+  // Completion of the thread dt (one at a time: of two whose last writes landed in one
+  // cycle, thread 1 first).
   always_comb begin
     done_flags_o = '0;
     done_cols_o  = '0;
-    busy_lanes_o = 4'd0;
+    busy_lanes_o = 5'd0;
     for (int l = 0; l < Lanes; l++) begin
       if (lane_en_q[dt][l]) begin
-        if (!kill_q[dt])
-          done_flags_o = done_flags_o | (dt ? lane_flags[l*10 + 5 +: 5] : lane_flags[l*10 +: 5]);
+        if (!kill_q[dt]) done_flags_o = done_flags_o | thr_flags[dt][l*5 +: 5];
         done_cols_o[lane_col_q[dt][l*LocBits +: LocBits]] = 1'b1;
       end
-      if (iss_valid_q && iss_lane_en[l] &&
-          (iss_op_q == fga_pkg::LaneDot || iss_op_q == fga_pkg::LaneUpd))
-        busy_lanes_o = busy_lanes_o + 4'd1;
+      for (int p = 0; p < 2; p++)
+        if (iss_valid_q[p] && lane_en_q[iss_t_q[p]][l] &&
+            (iss_op_q[p] == fga_pkg::LaneDot || iss_op_q[p] == fga_pkg::LaneUpd))
+          busy_lanes_o = busy_lanes_o + 5'd1;
     end
   end
   assign done_ctx_o = ctx_q[dt];
@@ -531,19 +611,41 @@ module fga_qr_update #(
   // A job has lane 0 and the pivot row k; two threads never finish in one cycle.
   assert property (@(posedge clk_i) disable iff (!rst_ni)
                    take |-> (job_lane_en_i[0] && job_s_i[job_k_i]));
+  // (With one pipe, two threads never finish in one cycle.)
   logic both_done;  // (array elements inside SVA stop Verilator 5.006)
-  assign both_done = ph_q[0] == TDrain && wait_q[0] == 4'd0 && !pred_q[0] && ph_q[1] == TDrain &&
-                     wait_q[1] == 4'd0 && !pred_q[1];
+  assign both_done = Pipes == 1 && dready == 2'b11;
   assert property (@(posedge clk_i) disable iff (!rst_ni) !both_done);
-  // The pivot row's term is read only once v_0 is in the v buffer (the mutant reads x_0).
-  logic row_early;
-  assign row_early = go && ph_q[who] == TRow && !slot_v0_i[{ctx_q[who], slot_q[who]}];
-  assert property (@(posedge clk_i) disable iff (!rst_ni) !row_early || early);
-  // Lanes write the same row.
-  for (genvar l = 1; l < Lanes; l++) begin : g_lockstep
-    assert property (@(posedge clk_i) disable iff (!rst_ni)
-                     (wr_lane_en[l] && lane_wr_valid[l]) |->
-                     (lane_wr_valid[0] && lane_wr_row[l*6 +: 6] == lane_wr_row[5:0]));
+  for (genvar p = 0; p < Pipes; p++) begin : g_pipe_checks
+    // The pivot row's term is read only once v_0 is in the v buffer (the mutant reads x_0).
+    logic row_early, wr0;
+    logic [5:0] row0;
+    assign row_early = go[p] && ph_q[who[p]] == TRow && !slot_v0_i[{ctx_q[who[p]], slot_q[who[p]]}];
+    assert property (@(posedge clk_i) disable iff (!rst_ni) !row_early || early);
+    // A pipe's lanes write the same row.
+    assign wr0  = lane_wr_valid[p][0];
+    assign row0 = lane_wr_row[p][5:0];
+    for (genvar l = 1; l < Lanes; l++) begin : g_lockstep
+      logic wr;
+      logic [5:0] r;
+      assign wr = wr_lane_en[p][l] && lane_wr_valid[p][l];
+      assign r  = lane_wr_row[p][l*6 +: 6];
+      assert property (@(posedge clk_i) disable iff (!rst_ni) wr |-> (wr0 && r == row0));
+    end
+  end
+  // Two pipes never write one column in a cycle.
+  if (Pipes == 2) begin : g_wr_apart
+    logic [NCols-1:0] wcols [2];
+    always_comb begin
+      for (int p = 0; p < 2; p++) begin
+        wcols[p] = '0;
+        for (int l = 0; l < Lanes; l++)
+          if (wr_lane_en[p][l] && lane_wr_valid[p][l])
+            wcols[p][wr_lane_col[p][l*LocBits +: LocBits]] = 1'b1;
+      end
+    end
+    logic meet;
+    assign meet = (wcols[0] & wcols[1]) != '0;
+    assert property (@(posedge clk_i) disable iff (!rst_ni) !meet);
   end
   // Two lanes of one job never hold the same column.
   for (genvar a = 0; a < Lanes; a++) begin : g_distinct

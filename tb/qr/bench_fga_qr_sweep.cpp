@@ -105,7 +105,8 @@ void sweepBuild(int nu, int groups, SweepContext& x) {
             complete ? double(std::uint32_t(s.cycles_o_last_output - s.cycles_o_first_input)) /
                            double(items.size())
                      : 0.0;
-        const double bound = macs / double(nu * ln);
+        // Every Update unit has FGA_QR_PIPES issue pipes of ln multiply-add lanes each.
+        const double bound = macs / double(nu * ln * FGA_QR_PIPES);
         const double utilization = cycles > 0.0 ? bound / cycles : 0.0;
         const bool isDefault = nu == FGA_QR_NU && groups == FGA_QR_GROUPS && ln == FGA_QR_LANES &&
                                bif == FGA_QR_CONTEXTS && kBuildContexts == FGA_QR_CONTEXTS;
@@ -118,7 +119,8 @@ void sweepBuild(int nu, int groups, SweepContext& x) {
         if (!s.first_mismatch.empty()) std::printf("    first mismatch: %s\n", s.first_mismatch.c_str());
         const QrBlock& b = shape.blocks[0];
         *x.json << (*x.firstConfig ? "" : ",") << "\n{\"nu\":" << nu << ",\"groups\":" << groups
-                << ",\"lanes\":" << ln << ",\"contexts\":" << kBuildContexts
+                << ",\"lanes\":" << ln << ",\"pipes\":" << FGA_QR_PIPES
+                << ",\"contexts\":" << kBuildContexts
                 << ",\"blocks_in_flight\":" << bif << ",\"rows\":" << b.rows << ",\"cols\":" << b.cols
                 << ",\"elim\":" << b.n_elim << ",\"cycles\":" << cycles
                 << ",\"lower_bound_cycles\":" << bound << ",\"utilization\":" << utilization
