@@ -99,6 +99,10 @@ package fga_pkg;
   // job threads take turns on one multiply-add per lane; 2, each thread has its own
   // (its own lanes, bank read port and v-buffer read port), so both issue every cycle.
   localparam int unsigned QR_PIPES       = 2;
+  // Early jobs for every reflection (docs/architecture.md, "Two issue pipes"): a unit's
+  // job of reflection k without the pivot column may also be given while its other thread
+  // still applies reflection k - 1 to those columns, and reads each row behind it.
+  localparam bit          QR_EARLY_ALL   = 1'b1;
   localparam int unsigned QR_KBITS     = $clog2(QR_K);  // partial index width
   localparam int unsigned QR_ROW_BITS  = 6;   // row index; MaxRows <= 64
   localparam int unsigned QR_COL_BITS  = 6;   // column index and count; MaxCols <= 32

@@ -141,7 +141,8 @@ def report(results, doc):
         cfgs = json.load(open(qe))["configs"]
         parts += ["## QR engine: cycles (`make bench-qr`)", "",
                   "cycles = cycles per block from the engine's own counter (total / blocks); "
-                  "lower bound = Update multiply-adds after zero skipping / (NU x lanes); "
+                  "lower bound = Update multiply-adds after zero skipping / (NU x lanes x "
+                  "issue pipes, the multiply-add lanes there are); "
                   "utilization = lower bound / cycles. Plot: `build/results/qr_engine.png`.",
                   "",
                   md_table(["nu", "lanes", "contexts", "groups", "in flight", "block",

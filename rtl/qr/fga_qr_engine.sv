@@ -64,6 +64,7 @@ module fga_qr_engine #(
   localparam bit          EarlyPivot = fga_pkg::QR_EARLY_PIVOT;  // the early pivot job
   localparam bit          EarlyFirst = fga_pkg::QR_EARLY_FIRST;  // ... before a non-pivot job
   localparam bit          EarlyQ     = fga_pkg::QR_EARLY_Q;      // q reads behind reflection k - 1
+  localparam bit          EarlyAll   = fga_pkg::QR_EARLY_ALL;    // early jobs without a pivot too
   localparam int unsigned Pipes      = fga_pkg::QR_PIPES;        // issue pipes per Update unit
   localparam int unsigned ColBits  = $clog2(MaxCols);
   localparam int unsigned AddrBits = CtxBits + 6;
@@ -265,13 +266,17 @@ module fga_qr_engine #(
         col_waddr[u*NColsMax + i] = unit_wr_sel[u][i] ? unit_wr_addr[u*2 + 1] : unit_wr_addr[u*2];
   logic [NColsMax*32-1:0] unit_wr_data [NU];
   logic [NColsMax-1:0]    unit_wr_en [NU];
-  // The banks' shared read ports: 1 (the Evaluate unit's lane 0, the copy, the output)
-  // and 2 (the Evaluate unit's lane 1).
+  // The banks' shared read ports: 1 (the Evaluate unit's lane 0, the copy, the output),
+  // 2 (the Evaluate unit's lane 1), 4 and 5 (its lanes' reads for q_{k+1}).
   logic [AddrBits-1:0]    aux_addr, aux2_addr;
   logic [ColBits-1:0]     aux_col, aux2_col;
   logic [31:0]            aux_data, aux2_data;
   logic [31:0]            bank_aux_data [NU*NColsMax];
   logic [31:0]            bank_aux2_data [NU*NColsMax];
+  logic [AddrBits-1:0]    qrd_addr [2];
+  logic [ColBits-1:0]     qrd_col [2];
+  logic [31:0]            qrd_data [2];
+  logic [31:0]            bank_qrd_data [2][NU*NColsMax];
 
   // The unit and local index of column col of context ctx. The column's place in its
   // group comes from constant tables over the 64 column indices: col % UPG and col / UPG
@@ -318,6 +323,10 @@ module fga_qr_engine #(
           .rdata0_o(rdata0),
           .raddr3_i(unit_rd_addr[u*2 + 1]),
           .rdata3_o(rdata3),
+          .raddr4_i(qrd_addr[0]),
+          .rdata4_o(bank_qrd_data[0][u*NColsMax + i]),
+          .raddr5_i(qrd_addr[1]),
+          .rdata5_o(bank_qrd_data[1][u*NColsMax + i]),
           .raddr1_i(aux_addr),
           .rdata1_o(bank_aux_data[u*NColsMax + i]),
           .raddr2_i(aux2_addr),
@@ -331,6 +340,8 @@ module fga_qr_engine #(
         assign unit_rd_data[u*2 + 1][i*32 +: 32] = 32'd0;
         assign bank_aux_data[u*NColsMax + i] = 32'd0;
         assign bank_aux2_data[u*NColsMax + i] = 32'd0;
+        assign bank_qrd_data[0][u*NColsMax + i] = 32'd0;
+        assign bank_qrd_data[1][u*NColsMax + i] = 32'd0;
       end
     end
   end
@@ -345,6 +356,8 @@ module fga_qr_engine #(
   always_comb begin
     aux_data    = '0;
     aux2_data   = '0;
+    qrd_data[0] = '0;
+    qrd_data[1] = '0;
     ld_wr_block = 1'b0;
     for (int u = 0; u < NU; u++) begin
       for (int i = 0; i < NColsMax; i++) begin
@@ -355,6 +368,12 @@ module fga_qr_engine #(
           atld = 32'(ld_col) == 32'(u % UPG + i * UPG) && 32'(ld_ctx) % Groups == 32'(u / UPG);
           aux_data    = aux_data | ({32{at1}} & bank_aux_data[u*NColsMax + i]);
           aux2_data   = aux2_data | ({32{at2}} & bank_aux2_data[u*NColsMax + i]);
+          for (int l = 0; l < 2; l++) begin
+            logic atq;
+            atq = 32'(qrd_col[l]) == 32'(u % UPG + i * UPG) &&
+                  32'(qrd_addr[l][AddrBits-1:6]) % Groups == 32'(u / UPG);
+            qrd_data[l] = qrd_data[l] | ({32{atq}} & bank_qrd_data[l][u*NColsMax + i]);
+          end
           ld_wr_block = ld_wr_block | (atld && unit_wr_en[u][i]);
         end
       end
@@ -388,7 +407,10 @@ module fga_qr_engine #(
   logic [1:0]            ev_aux_req;
   logic [2*AddrBits-1:0] ev_aux_addr;
   logic [2*ColBits-1:0]  ev_aux_col;
-  logic [1:0]            ev_aux_q;   // a read of column k + 1 for down-dating's q_{k+1}
+  // Its lanes' reads of column k + 1 for down-dating's q_{k+1}: ports 4 and 5.
+  logic [1:0]            ev_qrd_req;
+  logic [2*AddrBits-1:0] ev_qrd_addr;
+  logic [2*ColBits-1:0]  ev_qrd_col;
   logic [1:0]            ev_v_we;
   logic [2*(CtxBits+7)-1:0] ev_v_addr;
   logic [63:0]           ev_v_data;
@@ -600,8 +622,11 @@ module fga_qr_engine #(
     .aux_req_o  (ev_aux_req),
     .aux_addr_o (ev_aux_addr),
     .aux_col_o  (ev_aux_col),
-    .aux_q_o    (ev_aux_q),
     .aux_data_i ({aux2_data, aux_data}),
+    .qrd_req_o  (ev_qrd_req),
+    .qrd_addr_o (ev_qrd_addr),
+    .qrd_col_o  (ev_qrd_col),
+    .qrd_data_i ({qrd_data[1], qrd_data[0]}),
     .v_we_o     (ev_v_we),
     .v_addr_o   (ev_v_addr),
     .v_data_o   (ev_v_data),
@@ -638,6 +663,7 @@ module fga_qr_engine #(
   logic [CtxBits-1:0]       job_ctx [NU];
   logic                     job_slot [NU];
   logic                     job_early [NU];
+  logic                     job_epiv [NU];   // an early job holding the next pivot column
   logic [Lanes-1:0]         job_lane_en [NU];
   logic [Lanes*LocBits-1:0] job_lane_col [NU];
   logic                     u_done [NU];
@@ -756,17 +782,28 @@ module fga_qr_engine #(
       // unit's other thread still applies reflection k - 1 to that column. It takes that job's columns that have a term in
       // S_k (their pattern then includes S_{k-1}) and the unit's columns already at k; it
       // reads each row once it has landed.
+      // With EarlyAll, a job without the pivot column goes early the same way when the
+      // unit has nothing else to give, its reflection published or not (not a null one):
+      // so each unit's jobs of reflection k run behind its jobs of k - 1 row by row.
       for (int c = 0; c < Contexts; c++) begin
         for (int s = 0; s < 2; s++) begin
-          logic       base, pc, fc, eprev;
+          logic       base, pc, fc, eprev, baseall, anypc, kp1;
+          logic [NColsMax-1:0] csall;
           cs    = '0;
+          csall = '0;
           piv   = 1'b0;
+          anypc = 1'b0;
+          kp1   = 1'b0;
           eprev = (sl_s_q[c*2+s] & sl_s_q[c*2 + 1 - s]) != 64'd0;
           for (int i = 0; i < NColsMax; i++) begin
             if (EarlyPivot && LU + i * UPG < MaxCols && c % Groups == GU) begin
               base = working[c] && (sl_pre_q[c*2+s] || (EarlyFirst && sl_ann_q[c*2+s])) &&
                      loaded[c][LU + i*UPG] &&
                      6'(LU + i * UPG) < cols_of[c] && 6'(LU + i * UPG) > sl_k_q[c*2+s];
+              baseall = EarlyAll && cst_q[c] == CtxElim &&
+                        (sl_pre_q[c*2+s] || sl_ann_q[c*2+s] ||
+                         (sl_valid_q[c*2+s] && !sl_null_q[c*2+s])) &&
+                        6'(LU + i * UPG) < cols_of[c] && 6'(LU + i * UPG) > sl_k_q[c*2+s];
               pc   = busy_q[c*MaxCols + LU + i*UPG] && !ebusy_q[c*MaxCols + LU + i*UPG] &&
                      applied_q[c*MaxCols + LU + i*UPG] == sl_k_q[c*2+s] - 6'd1 &&
                      (term[c*2+s][LU + i*UPG] || eprev);
@@ -774,12 +811,18 @@ module fga_qr_engine #(
                      applied_q[c*MaxCols + LU + i*UPG] == sl_k_q[c*2+s] &&
                      term[c*2+s][LU + i*UPG];
               cs[i] = base && (pc || fc);
+              csall[i] = baseall && (pc || fc);
+              if (baseall && pc) anypc = 1'b1;
+              if (csall[i] && 6'(LU + i * UPG) == sl_k_q[c*2+s] + 6'd1) kp1 = 1'b1;
               if (base && pc && 6'(LU + i * UPG) == sl_k_q[c*2+s] + 6'd1) piv = 1'b1;
             end
           end
           if (piv && !found_pivot && (!found || EarlyFirst)) begin
             {found, found_pivot, found_early} = 3'b111;
             {ctx, slot, cand} = {CtxBits'(c), s[0], cs};
+          end else if (anypc && !kp1 && !found) begin
+            {found, found_pivot, found_early} = 3'b101;
+            {ctx, slot, cand} = {CtxBits'(c), s[0], csall};
           end
         end
       end
@@ -811,6 +854,7 @@ module fga_qr_engine #(
 
     assign job_valid[u] = found && job_ready[u];
     assign job_early[u] = found_early;
+    assign job_epiv[u]  = found_early && found_pivot;
     assign job_s_of[u]  = sl_s_q[32'(ctx)*2 + 32'(slot)];
     assign job_ctx[u]   = ctx;
     assign job_slot[u]  = slot;
@@ -1034,6 +1078,10 @@ module fga_qr_engine #(
                      cp_aux ? cp_acol : ColBits'(out_col);
   assign aux2_addr = ev_aux_addr[2*AddrBits-1:AddrBits];
   assign aux2_col  = ev_aux_col[2*ColBits-1:ColBits];
+  for (genvar l = 0; l < 2; l++) begin : g_qrd
+    assign qrd_addr[l] = ev_qrd_addr[l*AddrBits +: AddrBits];
+    assign qrd_col[l]  = ev_qrd_col[l*ColBits +: ColBits];
+  end
 
   // ---------------------------------------------------------------------------
   // Forwarding: one word per cycle into the first context (lowest index) whose next
@@ -1240,7 +1288,7 @@ module fga_qr_engine #(
     epiv_give = '0;
     for (int u = 0; u < NU; u++)
       for (int c = 0; c < Contexts; c++)
-        if (job_valid[u] && job_early[u] && job_ctx[u] == CtxBits'(c)) epiv_give[c] = 1'b1;
+        if (job_valid[u] && job_epiv[u] && job_ctx[u] == CtxBits'(c)) epiv_give[c] = 1'b1;
     for (int c = 0; c < Contexts; c++) begin
       logic [5:0] ek, japp;
       logic       ann, pub;
@@ -1629,20 +1677,25 @@ module fga_qr_engine #(
   // On each lane, the Evaluate unit reads a row only once its last update has landed,
   // and a forwarded row only once it is written.
   for (genvar l = 0; l < 2; l++) begin : g_ev_checks
-    logic [AddrBits-1:0] a;
-    logic [CtxBits-1:0]  rd_ctx;
-    logic                row_pending, row_unfwd, req;
+    logic [AddrBits-1:0] a, qa;
+    logic [CtxBits-1:0]  rd_ctx, q_ctx;
+    logic                row_pending, row_unfwd, req, q_unfwd, qreq;
     assign req         = ev_aux_req[l];
     assign a           = ev_aux_addr[l*AddrBits +: AddrBits];
     assign rd_ctx      = a[AddrBits-1:6];
-    // (A read of column k + 1 for down-dating's q_{k+1} is not the pivot's: the job of
-    // reflection k holding that column writes it only after those reads.)
-    assign row_pending = pend_flat[32'(rd_ctx)*64 + 32'(a[5:0])] && !ev_aux_q[l];
-    // (q_{k+1} reads forwarded row k + 1's diagonal, written before the rest of the row.)
-    assign row_unfwd   = a[5:0] < fwd_of[rd_ctx] && a[5:0] >= fdone_q[rd_ctx] &&
-                         !(ev_aux_q[l] && a[5:0] < fdiag[rd_ctx]);
+    assign row_pending = pend_flat[32'(rd_ctx)*64 + 32'(a[5:0])];
+    assign row_unfwd   = a[5:0] < fwd_of[rd_ctx] && a[5:0] >= fdone_q[rd_ctx];
     assert property (@(posedge clk_i) disable iff (!rst_ni) req |-> (!row_pending || late_mutant));
     assert property (@(posedge clk_i) disable iff (!rst_ni) req |-> (!row_unfwd || fwd_mut));
+    // (A read of column k + 1 for q_{k+1} is not the pivot's: the job of reflection k
+    // holding that column writes it only after those reads. It reads forwarded row
+    // k + 1's diagonal, written before the rest of the row.)
+    assign qreq    = ev_qrd_req[l];
+    assign qa      = ev_qrd_addr[l*AddrBits +: AddrBits];
+    assign q_ctx   = qa[AddrBits-1:6];
+    assign q_unfwd = qa[5:0] < fwd_of[q_ctx] && qa[5:0] >= fdone_q[q_ctx] &&
+                     qa[5:0] >= fdiag[q_ctx];
+    assert property (@(posedge clk_i) disable iff (!rst_ni) qreq |-> (!q_unfwd || fwd_mut));
   end
   // The copy reads only a kept source and writes only a working context; a kept context
   // is not freed.

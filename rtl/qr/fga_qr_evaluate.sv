@@ -18,8 +18,13 @@
 // Norm down-dating (Downdate, docs/arithmetic-order.md "Norm down-dating"): each pivot
 // k + 1 < n_elim's thread also forms q_{k+1}, the sum of squares of column k + 1's rows
 // k .. that may be non-zero, each row once reflection k - 1 has landed there (q_ready_i
-// starts the reads, q_bound_i bounds the rows landed so far), in a second bank of partials; until those reads are done, the job of reflection k holding
-// column k + 1 holds its scale (q_hold_o), so that it writes the column only after them.
+// starts the reads, q_bound_i bounds the rows landed so far), in a second bank of
+// partials. A third machine per thread, the q machine, does it from the pass's start,
+// beside the stream machine, with a read port of its own per lane (qrd_*): its
+// operations take the lane's multiply and add in the cycles the stream machine leaves
+// (its copy and its read of y take none). Until those reads are done, the job of
+// reflection k holding column k + 1 holds its scale (q_hold_o), so that it writes the
+// column only after them.
 // Pivot k >= 1 then reads y = R_{k-1,k} first (the
 // down-date pipe: d = q_k - y * y and the guard q_k / 2 <= d <= q_k on the bit
 // patterns) and copies S into the v buffer without arithmetic; a kept d is s (the scalar
@@ -33,7 +38,7 @@
 // before a read, the lowest-numbered thread first), with the Update units' readiness
 // rules (fga_qr_update); the lane's partial banks t (the sums of squares) and
 // Threads + t (q) are the thread's. Each thread has a stream machine (reads, trees, the
-// announcement) and a scalar machine (square root to publication), so that a kept d
+// announcement), the q machine and a scalar machine (square root to publication), so that a kept d
 // starts the scalar path while S is still being copied. The scalar machine has its own
 // multiply (x_0 * alpha) and add (v_0, then s - x_0 * alpha) beside the lanes, so it
 // never waits for a lane's adder slot. The square root, the divide, the scalar multiply,
@@ -76,8 +81,13 @@ module fga_qr_evaluate #(
   output logic [ELanes-1:0]           aux_req_o,
   output logic [ELanes*(TBits+6)-1:0] aux_addr_o,
   output logic [ELanes*ColBits-1:0]   aux_col_o,
-  output logic [ELanes-1:0]           aux_q_o,     // the read is for q_{k+1} (column k + 1)
   input  logic [ELanes*32-1:0]        aux_data_i,
+  // Bank read ports for q_{k+1}'s reads of column k + 1, one per lane, so that they go
+  // beside the pivot pass's reads of column k
+  output logic [ELanes-1:0]           qrd_req_o,
+  output logic [ELanes*(TBits+6)-1:0] qrd_addr_o,
+  output logic [ELanes*ColBits-1:0]   qrd_col_o,
+  input  logic [ELanes*32-1:0]        qrd_data_i,
   // v buffer write ports, one per lane
   output logic [ELanes-1:0]           v_we_o,
   output logic [ELanes*(TBits+7)-1:0] v_addr_o,  // {context, slot, row}
@@ -123,7 +133,6 @@ module fga_qr_evaluate #(
   localparam logic [1:0] RdSum  = 2'd0;  // a term of the sum of squares (and the copy, pivot)
   localparam logic [1:0] RdCopy = 2'd1;  // the copy into the v buffer only
   localparam logic [1:0] RdY    = 2'd2;  // y = R_{k-1,k}, into the down-date pipe
-  localparam logic [1:0] RdQ    = 2'd3;  // a term of q_{k+1} (column k + 1, bank q)
 
   // ---------------------------------------------------------------------------
   // Threads
@@ -132,6 +141,14 @@ module fga_qr_evaluate #(
   phase_e      ph_d [Threads];
   phase_e      sc_q [Threads];
   phase_e      sc_d [Threads];
+  // The q machine (EQWait to EQLatch, EIdle when none): q_{k+1}'s reads, tree and latch,
+  // beside the stream machine, on the lane's second read port; its rows and tree step.
+  phase_e      qph_q [Threads];
+  phase_e      qph_d [Threads];
+  logic [63:0] qrem_q [Threads];
+  logic [63:0] qrem_d [Threads];
+  logic [2:0]  qstep_q [Threads];
+  logic [2:0]  qstep_d [Threads];
   logic        residual_q [Threads];
   logic [5:0]  k_q [Threads];
   logic [ColBits-1:0] col_q [Threads];
@@ -216,12 +233,19 @@ module fga_qr_evaluate #(
   logic              rd [Threads];       // the operation is a read (pivot, y, copy or q)
   logic [1:0]        rkind [Threads];
   fga_pkg::lane_op_e op [Threads];
-  logic              bank_q_sel [Threads];  // the operation uses the q bank
   logic [5:0]        row [Threads];
   logic [KBits-1:0]  part [Threads];
   logic [KBits-1:0]  qa [Threads];
   logic [KBits-1:0]  qb [Threads];
   logic              add_wait [Threads];  // a tree add held by a pivot read's multiply
+  // What each thread's q machine would issue (a lane operation on the q bank, its reads on
+  // the second port), and whether it may.
+  logic              qcan [Threads];
+  fga_pkg::lane_op_e qop [Threads];
+  logic [5:0]        qrow [Threads];
+  logic [KBits-1:0]  qpart [Threads];
+  logic [KBits-1:0]  qqa [Threads];
+  logic [KBits-1:0]  qqb [Threads];
   logic              want_sqrt [Threads];
   logic              want_smul [Threads];  // x_0 * alpha
   logic              want_sadd [Threads];  // x_0 - alpha, or s - x_0 * alpha
@@ -248,18 +272,21 @@ module fga_qr_evaluate #(
 
   always_comb begin
     for (int t = 0; t < Threads; t++) begin
-      logic [2*KBits-1:0] ab;
-      logic               qb_sel;
-      int unsigned        b;  // the tree's bank: the sums of squares, or q
+      logic [2*KBits-1:0] ab, qab;
+      int unsigned        b, bq;  // the trees' banks: the sums of squares, q
       row[t]  = fga_pkg::lowest_set64(rem_q[t]);
       part[t] = KBits'(row[t] - k_q[t]);
       ab      = fga_pkg::tree_step(step_q[t], swap);
       qa[t]   = ab[2*KBits-1:KBits];
       qb[t]   = ab[KBits-1:0];
       alpha[t] = alpha_of(root_q[t], x0_q[t][31]);
-      qb_sel  = ph_q[t] == EQInit || ph_q[t] == EQDot || ph_q[t] == EQTree;
-      bank_q_sel[t] = qb_sel;
-      b       = qb_sel ? Threads + t : t;
+      b       = t;
+      bq      = Threads + t;
+      qrow[t]  = fga_pkg::lowest_set64(qrem_q[t]);
+      qpart[t] = KBits'(qrow[t] - k_q[t]);
+      qab      = fga_pkg::tree_step(qstep_q[t], swap);
+      qqa[t]   = qab[2*KBits-1:KBits];
+      qqb[t]   = qab[KBits-1:0];
       can[t]  = 1'b0;
       rd[t]   = 1'b0;
       rkind[t] = RdSum;
@@ -275,7 +302,7 @@ module fga_qr_evaluate #(
                      (residual_q[t] || sum_q[t][30:0] == 31'd0 || v0_in_q[t]);
       // The stream's operation.
       unique case (ph_q[t])
-        EInit, EQInit: begin
+        EInit: begin
           op[t]  = fga_pkg::LaneInit;
           can[t] = 1'b1;
         end
@@ -288,19 +315,32 @@ module fga_qr_evaluate #(
           can[t]   = (rkind[t] != RdSum || rdy_q[t*K + 32'(part[t])] <= ReadyAdd) &&
                      (!pend_i[t*64 + 32'(row[t])] || late);
         end
-        EQDot: begin
-          rd[t]    = 1'b1;
-          rkind[t] = RdQ;
-          op[t]    = fga_pkg::LaneDot;
-          can[t]   = rdy_q[(Threads + t)*K + 32'(part[t])] <= ReadyAdd &&
-                     q_bound_i[t*7 +: 7] > {1'b0, row[t]};
-        end
-        ETree, EQTree: begin
+        ETree: begin
           op[t]  = fga_pkg::LaneTree;
           can[t] = rdy_q[b*K + 32'(qa[t])] <= 4'd1 && rdy_q[b*K + 32'(qb[t])] <= 4'd1 &&
                    !addhist_q[ln[t]][MulSlack-1];
           add_wait[t] = rdy_q[b*K + 32'(qa[t])] <= 4'd1 && rdy_q[b*K + 32'(qb[t])] <= 4'd1 &&
                         addhist_q[ln[t]][MulSlack-1];
+        end
+        default: ;
+      endcase
+      // The q machine's operation.
+      qcan[t] = 1'b0;
+      qop[t]  = fga_pkg::LaneNop;
+      unique case (qph_q[t])
+        EQInit: begin
+          qop[t]  = fga_pkg::LaneInit;
+          qcan[t] = 1'b1;
+        end
+        EQDot: begin
+          qop[t]  = fga_pkg::LaneDot;
+          qcan[t] = rdy_q[bq*K + 32'(qpart[t])] <= ReadyAdd &&
+                    q_bound_i[t*7 +: 7] > {1'b0, qrow[t]};
+        end
+        EQTree: begin
+          qop[t]  = fga_pkg::LaneTree;
+          qcan[t] = rdy_q[bq*K + 32'(qqa[t])] <= 4'd1 && rdy_q[bq*K + 32'(qqb[t])] <= 4'd1 &&
+                    !addhist_q[ln[t]][MulSlack-1];
         end
         default: ;
       endcase
@@ -316,8 +356,9 @@ module fga_qr_evaluate #(
   // before), and a v_0 waiting for the lane's v-buffer write port, hold the lane's other
   // threads' reads until they have gone, and the first thread's too if they are its own.
   // The scalar multiply and add go to the thread prio_i first, then the lowest-numbered.
-  logic [ELanes-1:0] go, v0_go;
+  logic [ELanes-1:0] go, v0_go, qgo;
   logic [TBits-1:0]  who [ELanes];
+  logic [TBits-1:0]  qwho [ELanes];
   logic [TBits-1:0]  v0_who [ELanes];
   logic              sqrt_go, div_go, pub_go, smul_go, sadd_go;
   logic [TBits-1:0]  sqrt_who, div_who, pub_who, smul_who, sadd_who;
@@ -357,6 +398,14 @@ module fga_qr_evaluate #(
         if (32'(ln[t]) == l && v0_ready[t]) begin v0_go[l] = 1'b1; v0_who[l] = TBits'(t); end
       // v_0 goes into the v buffer only in a cycle without a copy on its port.
       if (copy_now[l]) v0_go[l] = 1'b0;
+      // The q machines' operation: the thread prio_i first, then the lowest-numbered; it
+      // takes the lane's multiply and add only in a cycle without a stream operation there.
+      qgo[l] = 1'b0;
+      qwho[l] = '0;
+      for (int t = Threads - 1; t >= 0; t--)
+        if (32'(ln[t]) == l && qcan[t]) begin qgo[l] = 1'b1; qwho[l] = TBits'(t); end
+      if (prio_here && qcan[prio_i]) qwho[l] = prio_i;
+      if (go[l] && op[who[l]] != fga_pkg::LaneNop) qgo[l] = 1'b0;
     end
     for (int t = Threads - 1; t >= 0; t--) begin
       if (want_sqrt[t]) begin sqrt_go = 1'b1; sqrt_who = TBits'(t); end
@@ -374,23 +423,32 @@ module fga_qr_evaluate #(
   fga_pkg::lane_op_e iss_op_q [ELanes];
   logic [ELanes-1:0] iss_rd_q;
   logic [1:0]        iss_kind_q [ELanes];
-  logic [ELanes-1:0] iss_bq_q;
   logic [TBits-1:0]  iss_t_q [ELanes];
   logic [5:0]        iss_row_q [ELanes];
   logic [KBits-1:0]  iss_q_q [ELanes];
   logic [KBits-1:0]  iss_qa_q [ELanes];
   logic [KBits-1:0]  iss_qb_q [ELanes];
+  // The q machines' issue registers, per lane.
+  logic [ELanes-1:0] qiss_valid_q;
+  fga_pkg::lane_op_e qiss_op_q [ELanes];
+  logic [TBits-1:0]  qiss_t_q [ELanes];
+  logic [5:0]        qiss_row_q [ELanes];
+  logic [KBits-1:0]  qiss_q_q [ELanes];
+  logic [KBits-1:0]  qiss_qa_q [ELanes];
+  logic [KBits-1:0]  qiss_qb_q [ELanes];
 
-  // The value read on each lane's port: rows outside the column's pattern as +0 (q reads
-  // only the rows of column k + 1's pattern).
+  // The value read on each lane's port: rows outside the column's pattern as +0; and on
+  // its q port (which reads only the rows of column k + 1's pattern).
   logic [31:0] x [ELanes];
+  logic [31:0] xq [ELanes];
   logic [ELanes-1:0] y_now;  // the lane's issue register holds the y read
   always_comb begin
     for (int l = 0; l < ELanes; l++) begin
       logic rdv;
       rdv        = iss_valid_q[l] && iss_rd_q[l];
-      x[l]       = (iss_kind_q[l] == RdQ || pat_q[iss_t_q[l]][iss_row_q[l]]) ?
-                   aux_data_i[l*32 +: 32] : fga_pkg::FP_POS_ZERO;
+      x[l]       = pat_q[iss_t_q[l]][iss_row_q[l]] ? aux_data_i[l*32 +: 32] :
+                                                  fga_pkg::FP_POS_ZERO;
+      xq[l]      = qrd_data_i[l*32 +: 32];
       copy_now[l] = rdv && (iss_kind_q[l] == RdCopy ||
                             (iss_kind_q[l] == RdSum && !residual_q[iss_t_q[l]]));
       y_now[l]   = rdv && iss_kind_q[l] == RdY;
@@ -437,7 +495,8 @@ module fga_qr_evaluate #(
     v0_sent_d = v0_sent_q;
     p_have_d  = p_have_q;
     for (int l = 0; l < ELanes; l++) begin
-      addhist_d[l] = {addhist_q[l][MulSlack-2:0], go[l] && op[who[l]] == fga_pkg::LaneDot};
+      addhist_d[l] = {addhist_q[l][MulSlack-2:0], (go[l] && op[who[l]] == fga_pkg::LaneDot) ||
+                                                   (qgo[l] && qop[qwho[l]] == fga_pkg::LaneDot)};
       if (v0_go[l]) begin
         v0_pend_d[v0_who[l]] = 1'b0;
         v0_in_d[v0_who[l]]   = 1'b1;
@@ -452,6 +511,9 @@ module fga_qr_evaluate #(
       sc_d[t]   = sc_q[t];
       rem_d[t]  = rem_q[t];
       step_d[t] = step_q[t];
+      qph_d[t]   = qph_q[t];
+      qrem_d[t]  = qrem_q[t];
+      qstep_d[t] = qstep_q[t];
       if (go[ln[t]] && who[ln[t]] == TBits'(t)) begin
         unique case (ph_q[t])
           EInit: begin
@@ -459,27 +521,45 @@ module fga_qr_evaluate #(
             step_d[t] = 3'd0;
             for (int q = 0; q < K; q++) rdy_d[t*K + q] = 4'd1;
           end
-          EQInit: begin
-            ph_d[t] = (rem_q[t] == 64'd0) ? EQTree : EQDot;
-            if (rem_q[t] == 64'd0) qread_d[t] = 1'b1;  // no row of column k + 1 to read
-            step_d[t] = 3'd0;
-            for (int q = 0; q < K; q++) rdy_d[bq + q] = 4'd1;
-          end
-          EDot, EQDot: begin
+          EDot: begin
             if (rkind[t] == RdSum) rdy_d[t*K + 32'(part[t])] = ReadyDot;
-            if (rkind[t] == RdQ) rdy_d[bq + 32'(part[t])] = ReadyDot;
             rem_d[t] = rem_q[t] & ~(64'd1 << row[t]);
             if (rem_d[t] == 64'd0) begin
               step_d[t] = 3'd0;
-              ph_d[t]   = (ph_q[t] == EQDot) ? EQTree : copy_q[t] ? EWaitG : ETree;
-              if (ph_q[t] == EQDot) qread_d[t] = 1'b1;
+              ph_d[t]   = copy_q[t] ? EWaitG : ETree;
             end
           end
-          ETree, EQTree: begin
-            if (ph_q[t] == ETree) rdy_d[t*K + 32'(qa[t])] = ReadyTree;
-            else rdy_d[bq + 32'(qa[t])] = ReadyTree;
+          ETree: begin
+            rdy_d[t*K + 32'(qa[t])] = ReadyTree;
             step_d[t] = step_q[t] + 3'd1;
-            if (step_q[t] == 3'(K - 2)) ph_d[t] = (ph_q[t] == ETree) ? EWaitS : EQWaitS;
+            if (step_q[t] == 3'(K - 2)) ph_d[t] = EWaitS;
+          end
+          default: ;
+        endcase
+      end
+      // The q machine: column k + 1's rows k .. (its reads behind the landing writes of
+      // reflection k - 1 there), tree, latch.
+      if (qgo[ln[t]] && qwho[ln[t]] == TBits'(t)) begin
+        unique case (qph_q[t])
+          EQInit: begin
+            qph_d[t] = (qrem_q[t] == 64'd0) ? EQTree : EQDot;
+            if (qrem_q[t] == 64'd0) qread_d[t] = 1'b1;  // no row of column k + 1 to read
+            qstep_d[t] = 3'd0;
+            for (int q = 0; q < K; q++) rdy_d[bq + q] = 4'd1;
+          end
+          EQDot: begin
+            rdy_d[bq + 32'(qpart[t])] = ReadyDot;
+            qrem_d[t] = qrem_q[t] & ~(64'd1 << qrow[t]);
+            if (qrem_d[t] == 64'd0) begin
+              qstep_d[t] = 3'd0;
+              qph_d[t]   = EQTree;
+              qread_d[t] = 1'b1;
+            end
+          end
+          EQTree: begin
+            rdy_d[bq + 32'(qqa[t])] = ReadyTree;
+            qstep_d[t] = qstep_q[t] + 3'd1;
+            if (qstep_q[t] == 3'(K - 2)) qph_d[t] = EQWaitS;
           end
           default: ;
         endcase
@@ -490,7 +570,7 @@ module fga_qr_evaluate #(
         // The direct sum: a null reflection, a residual, or the scalar path.
         sc_d[t] = (residual_q[t] || acc0[t*32 +: 31] == 31'd0) ? EPub : ESqrt;
         if (!residual_q[t] && acc0[t*32 +: 31] != 31'd0) ann_done_d[t] = 1'b1;
-        ph_d[t] = qneed_q[t] ? EQWait : EIdle;
+        ph_d[t] = EIdle;
       end
       // Down-dating: the guard's decision; the copy done, announce (kept) or sum S.
       if (g_hit[t]) begin
@@ -509,17 +589,17 @@ module fga_qr_evaluate #(
       end
       if (ph_q[t] == EAnn) begin
         ann_done_d[t] = 1'b1;
-        ph_d[t] = qneed_q[t] ? EQWait : EIdle;
+        ph_d[t] = EIdle;
       end
-      if (ph_q[t] == EQWait && q_ready_i[t]) begin
-        ph_d[t]  = EQInit;
-        rem_d[t] = q_rows_i[t*64 +: 64];
+      if (qph_q[t] == EQWait && q_ready_i[t]) begin
+        qph_d[t]  = EQInit;
+        qrem_d[t] = q_rows_i[t*64 +: 64];
       end
       // q is in the q bank's partial 0 one cycle later (as s above).
-      if (ph_q[t] == EQWaitS && rdy_q[bq] == 4'd0) ph_d[t] = EQLatch;
-      if (ph_q[t] == EQLatch) begin
-        ph_d[t] = EIdle;
-        qv_d[t] = 1'b1;
+      if (qph_q[t] == EQWaitS && rdy_q[bq] == 4'd0) qph_d[t] = EQLatch;
+      if (qph_q[t] == EQLatch) begin
+        qph_d[t] = EIdle;
+        qv_d[t]  = 1'b1;
       end
       if (sqrt_go && sqrt_who == TBits'(t)) sc_d[t] = ESqrtWait;
       if (sqrt_out && sqrt_tag == TBits'(t)) sc_d[t] = EV0;
@@ -539,7 +619,7 @@ module fga_qr_evaluate #(
       if (pub_go && pub_who == TBits'(t)) sc_d[t] = EIdle;
       if (v0_hit[t]) v0_pend_d[t] = 1'b1;
       if (iss_valid_q[ln[t]] && iss_rd_q[ln[t]] && iss_t_q[ln[t]] == TBits'(t) &&
-          iss_kind_q[ln[t]] != RdQ && iss_row_q[ln[t]] == k_q[t])
+          iss_row_q[ln[t]] == k_q[t])
         x0_have_d[t] = 1'b1;
       if (start_i && ctx_i == TBits'(t)) begin
         ph_d[t]      = EInit;
@@ -558,6 +638,7 @@ module fga_qr_evaluate #(
         rej_d[t]     = 1'b0;
         qv_d[t]      = 1'b0;
         qread_d[t]   = !(Downdate && !residual_i && k_i + 6'd1 < nelim_i);
+        qph_d[t]     = (Downdate && !residual_i && k_i + 6'd1 < nelim_i) ? EQWait : EIdle;
       end
     end
   end
@@ -569,11 +650,15 @@ module fga_qr_evaluate #(
         sc_q[t]   <= EIdle;
         rem_q[t]  <= '0;
         step_q[t] <= '0;
+        qph_q[t]   <= EIdle;
+        qrem_q[t]  <= '0;
+        qstep_q[t] <= '0;
       end
       for (int i = 0; i < 2 * Threads * K; i++) rdy_q[i] <= '0;
       for (int l = 0; l < ELanes; l++) begin
         addhist_q[l] <= '0;
         iss_op_q[l]  <= fga_pkg::LaneNop;
+        qiss_op_q[l] <= fga_pkg::LaneNop;
       end
       v0_pend_q   <= '0;
       p_sent_q    <= '0;
@@ -589,17 +674,22 @@ module fga_qr_evaluate #(
       qread_q     <= '0;
       qv_q        <= '0;
       iss_valid_q <= '0;
+      qiss_valid_q <= '0;
     end else begin
       for (int t = 0; t < Threads; t++) begin
         ph_q[t]   <= ph_d[t];
         sc_q[t]   <= sc_d[t];
         rem_q[t]  <= rem_d[t];
         step_q[t] <= step_d[t];
+        qph_q[t]   <= qph_d[t];
+        qrem_q[t]  <= qrem_d[t];
+        qstep_q[t] <= qstep_d[t];
       end
       for (int i = 0; i < 2 * Threads * K; i++) rdy_q[i] <= rdy_d[i];
       for (int l = 0; l < ELanes; l++) begin
         addhist_q[l] <= addhist_d[l];
         iss_op_q[l]  <= op[who[l]];
+        qiss_op_q[l] <= qop[qwho[l]];
       end
       v0_pend_q   <= v0_pend_d;
       p_sent_q    <= p_sent_d;
@@ -615,6 +705,7 @@ module fga_qr_evaluate #(
       qread_q     <= qread_d;
       qv_q        <= qv_d;
       iss_valid_q <= go;
+      qiss_valid_q <= qgo;
     end
   end
 
@@ -627,11 +718,15 @@ module fga_qr_evaluate #(
       iss_t_q[l]    <= who[l];
       iss_rd_q[l]   <= rd[who[l]];
       iss_kind_q[l] <= rkind[who[l]];
-      iss_bq_q[l]   <= bank_q_sel[who[l]];
       iss_row_q[l]  <= row[who[l]];
       iss_q_q[l]    <= (op[who[l]] == fga_pkg::LaneTree) ? qa[who[l]] : part[who[l]];
       iss_qa_q[l]   <= qa[who[l]];
       iss_qb_q[l]   <= qb[who[l]];
+      qiss_t_q[l]   <= qwho[l];
+      qiss_row_q[l] <= qrow[qwho[l]];
+      qiss_q_q[l]   <= (qop[qwho[l]] == fga_pkg::LaneTree) ? qqa[qwho[l]] : qpart[qwho[l]];
+      qiss_qa_q[l]  <= qqa[qwho[l]];
+      qiss_qb_q[l]  <= qqb[qwho[l]];
     end
     for (int t = 0; t < Threads; t++) begin
       if (start_i && ctx_i == TBits'(t)) begin
@@ -646,12 +741,12 @@ module fga_qr_evaluate #(
         // The flags of the q this pivot down-dates with are the block's from now on.
         unit_flags_q[t] <= start_dd[t] ? q_flags_q[t] : '0;
       end
-      if (iss_valid_q[ln[t]] && iss_rd_q[ln[t]] && iss_kind_q[ln[t]] != RdQ &&
-          iss_t_q[ln[t]] == TBits'(t) && iss_row_q[ln[t]] == k_q[t])
+      if (iss_valid_q[ln[t]] && iss_rd_q[ln[t]] && iss_t_q[ln[t]] == TBits'(t) &&
+          iss_row_q[ln[t]] == k_q[t])
         x0_q[t] <= x[ln[t]];
       if (ph_q[t] == ECheck) sum_q[t] <= acc0[t*32 +: 32];
       if (g_hit[t] && g_keep[ln[t]]) sum_q[t] <= g_d[ln[t]];
-      if (ph_q[t] == EQLatch) begin
+      if (qph_q[t] == EQLatch) begin
         q_next_q[t]  <= acc0_q[t*32 +: 32];
         q_nk_q[t]    <= k_q[t] + 6'd1;
         q_flags_q[t] <= thr_qflags[t*5 +: 5];
@@ -685,35 +780,36 @@ module fga_qr_evaluate #(
     logic [5:0]        unused_wr_row;
     logic [31:0]       unused_wr_data;
     logic              lane_idle;
-    logic [LBBits-1:0] bank;  // the thread's bank in this lane
+    logic              lane_a;  // the stream machine's operation takes the multiply-add
 
     assign aux_req_o[l] = iss_valid_q[l] && iss_rd_q[l];
-    assign aux_q_o[l]   = iss_kind_q[l] == RdQ;
     assign aux_addr_o[l*(TBits+6) +: TBits+6] = {iss_t_q[l], iss_row_q[l]};
-    assign aux_col_o[l*ColBits +: ColBits]    =
-        col_q[iss_t_q[l]] + ColBits'(iss_kind_q[l] == RdQ);
+    assign aux_col_o[l*ColBits +: ColBits]    = col_q[iss_t_q[l]];
+    assign qrd_req_o[l] = qiss_valid_q[l] && qiss_op_q[l] == fga_pkg::LaneDot;
+    assign qrd_addr_o[l*(TBits+6) +: TBits+6] = {qiss_t_q[l], qiss_row_q[l]};
+    assign qrd_col_o[l*ColBits +: ColBits]    = col_q[qiss_t_q[l]] + ColBits'(1);
     assign v_we_o[l] = copy_now[l] || v0_go[l];
     assign v_addr_o[l*(TBits+7) +: TBits+7] =
         copy_now[l] ? {iss_t_q[l], k_q[iss_t_q[l]][0], iss_row_q[l]}
                     : {v0_who[l], k_q[v0_who[l]][0], k_q[v0_who[l]]};
     assign v_data_o[l*32 +: 32] = copy_now[l] ? x[l] : v0_q[v0_who[l]];
-    assign bank = LBBits'(32'(iss_t_q[l]) + (iss_bq_q[l] ? Threads : 0));
+    assign lane_a = iss_valid_q[l] && iss_op_q[l] != fga_pkg::LaneNop;
 
     fga_qr_lane #(
       .Banks     (Banks)
     ) u_lane (
       .clk_i      (clk_i),
       .rst_ni     (rst_ni),
-      .op_valid_i (iss_valid_q[l]),
-      .op_i       (iss_op_q[l]),
-      .a_i        (x[l]),
-      .b_i        (x[l]),
+      .op_valid_i (lane_a || qiss_valid_q[l]),
+      .op_i       (lane_a ? iss_op_q[l] : qiss_op_q[l]),
+      .a_i        (lane_a ? x[l] : xq[l]),
+      .b_i        (lane_a ? x[l] : xq[l]),
       .present_i  (1'b1),
-      .q_i        (iss_q_q[l]),
-      .qa_i       (iss_qa_q[l]),
-      .qb_i       (iss_qb_q[l]),
-      .row_i      (iss_row_q[l]),
-      .bank_i     (bank),
+      .q_i        (lane_a ? iss_q_q[l] : qiss_q_q[l]),
+      .qa_i       (lane_a ? iss_qa_q[l] : qiss_qa_q[l]),
+      .qb_i       (lane_a ? iss_qb_q[l] : qiss_qb_q[l]),
+      .row_i      (lane_a ? iss_row_q[l] : qiss_row_q[l]),
+      .bank_i     (lane_a ? LBBits'(iss_t_q[l]) : LBBits'(32'(qiss_t_q[l]) + Threads)),
       .wr_valid_o (unused_wr_valid),
       .wr_bank_o  (unused_wr_bank),
       .wr_row_o   (unused_wr_row),
@@ -725,6 +821,8 @@ module fga_qr_evaluate #(
 `ifndef YOSYS
     logic unused_idle;
     assign unused_idle = lane_idle;
+    // The two machines never take the lane's multiply-add in one cycle.
+    assert property (@(posedge clk_i) disable iff (!rst_ni) !(lane_a && qiss_valid_q[l]));
 `endif
 
     // The down-date pipe: d = q_k - y * y, then the guard.
@@ -866,7 +964,8 @@ module fga_qr_evaluate #(
   // ---------------------------------------------------------------------------
   always_comb begin
     idle_o = '0;
-    for (int t = 0; t < Threads; t++) idle_o[t] = (ph_q[t] == EIdle) && (sc_q[t] == EIdle);
+    for (int t = 0; t < Threads; t++)
+      idle_o[t] = (ph_q[t] == EIdle) && (sc_q[t] == EIdle) && (qph_q[t] == EIdle);
   end
 
   always_comb begin
@@ -909,7 +1008,7 @@ module fga_qr_evaluate #(
 
 `ifndef YOSYS
   logic start_ok;  // (array elements inside SVA stop Verilator 5.006)
-  assign start_ok = (ph_q[ctx_i] == EIdle) && (sc_q[ctx_i] == EIdle) &&
+  assign start_ok = (ph_q[ctx_i] == EIdle) && (sc_q[ctx_i] == EIdle) && (qph_q[ctx_i] == EIdle) &&
                     (residual_i || rows_i[k_i]);
   assert property (@(posedge clk_i) disable iff (!rst_ni) start_i |-> start_ok);
   // The guard decides before the direct sum's check would: ECheck of a down-dating pivot
@@ -931,22 +1030,28 @@ module fga_qr_evaluate #(
   bit          plog_on;
   phase_e      plog_ph_q [Threads];
   phase_e      plog_sc_q [Threads];
+  phase_e      plog_qph_q [Threads];
   initial plog_on = $test$plusargs("fga_phase_log");
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
       for (int t = 0; t < Threads; t++) begin
         plog_ph_q[t] <= EIdle;
         plog_sc_q[t] <= EIdle;
+        plog_qph_q[t] <= EIdle;
       end
     end else begin
       for (int t = 0; t < Threads; t++) begin
         plog_ph_q[t] <= ph_q[t];
         plog_sc_q[t] <= sc_q[t];
+        plog_qph_q[t] <= qph_q[t];
+        if (plog_on && qph_q[t] != plog_qph_q[t] && qph_q[t] != EIdle)
+          $display("PH %0d E %0d %0d %0d %s", $time, t, k_q[t], residual_q[t], qph_q[t].name());
         if (plog_on && ph_q[t] != plog_ph_q[t] && ph_q[t] != EIdle)
           $display("PH %0d E %0d %0d %0d %s", $time, t, k_q[t], residual_q[t], ph_q[t].name());
         if (plog_on && sc_q[t] != plog_sc_q[t] && sc_q[t] != EIdle)
           $display("PH %0d E %0d %0d %0d %s", $time, t, k_q[t], residual_q[t], sc_q[t].name());
-        if (plog_on && idle_o[t] && !(plog_ph_q[t] == EIdle && plog_sc_q[t] == EIdle))
+        if (plog_on && idle_o[t] &&
+            !(plog_ph_q[t] == EIdle && plog_sc_q[t] == EIdle && plog_qph_q[t] == EIdle))
           $display("PH %0d E %0d %0d %0d %s", $time, t, k_q[t], residual_q[t], "EIdle");
       end
     end

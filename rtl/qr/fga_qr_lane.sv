@@ -49,6 +49,14 @@ module fga_qr_lane #(
   localparam int unsigned MulTagW = 2 + KBits + 1 + BankBits + 6 + 32;
   localparam int unsigned AddTagW = 2 + BankBits + KBits + 6;
 
+  // The bank used (a single bank is bank 0 whatever bank_i says, so that Yosys, which
+  // synthesizes this module on its own, keeps one bank's partials and their selects).
+  logic [BankBits-1:0] bank;
+  assign bank = (Banks > 1) ? bank_i : '0;
+  function automatic logic [BankBits-1:0] bk(input logic [BankBits-1:0] b);
+    bk = (Banks > 1) ? b : '0;
+  endfunction
+
   // What a product is for, and what a sum is for.
   localparam logic [1:0] KindAcc   = 2'd0;  // into a partial
   localparam logic [1:0] KindScale = 2'd1;  // into the bank's scale
@@ -79,7 +87,7 @@ module fga_qr_lane #(
   logic [BankBits-1:0] fwd_bank;
   logic [KBits-1:0]    fwd_q;
   assign fwd_valid = add_out_valid && add_tag_out.kind == KindAcc;
-  assign fwd_bank  = add_tag_out.bank;
+  assign fwd_bank  = bk(add_tag_out.bank);
   assign fwd_q     = add_tag_out.dst;
 
   // ---------------------------------------------------------------------------
@@ -102,17 +110,17 @@ module fga_qr_lane #(
   always_comb begin
     mul_in_valid       = op_valid_i && (op_i == fga_pkg::LaneDot || op_i == fga_pkg::LaneMul ||
                                         op_i == fga_pkg::LaneUpd);
-    mul_a              = (op_i == fga_pkg::LaneUpd) ? t_q[bank_i] : a_i;
+    mul_a              = (op_i == fga_pkg::LaneUpd) ? t_q[bank] : a_i;
     // LaneMul: partial 0 of the bank (the reduction), forwarded in the cycle it lands.
     mul_b              = (op_i == fga_pkg::LaneUpd) ? a_i :
                          (op_i != fga_pkg::LaneMul) ? b_i :
-                         (fwd_valid && fwd_bank == bank_i && fwd_q == KBits'(0)) ? add_result :
-                         acc_q[{bank_i, KBits'(0)}];
+                         (fwd_valid && fwd_bank == bank && fwd_q == KBits'(0)) ? add_result :
+                         acc_q[{bank, KBits'(0)}];
     mul_tag_in.kind    = (op_i == fga_pkg::LaneDot) ? KindAcc :
                          (op_i == fga_pkg::LaneUpd) ? KindUpd : KindScale;
     mul_tag_in.q       = q_i;
     mul_tag_in.present = present_i || op_i != fga_pkg::LaneDot;
-    mul_tag_in.bank    = bank_i;
+    mul_tag_in.bank    = bank;
     mul_tag_in.row     = row_i;
     mul_tag_in.y       = b_i;
   end
@@ -144,27 +152,27 @@ module fga_qr_lane #(
     add_tag_in.row    = mul_tag_out.row;
     if (from_mul) begin
       add_tag_in.kind = mul_tag_out.kind;
-      add_tag_in.bank = mul_tag_out.bank;
+      add_tag_in.bank = bk(mul_tag_out.bank);
       add_tag_in.dst  = mul_tag_out.q;
       if (mul_tag_out.kind == KindUpd) begin
         add_a   = mul_tag_out.y;
         add_b   = mul_result;
         add_sub = 1'b1;
       end else begin
-        add_a   = (fwd_valid && fwd_bank == mul_tag_out.bank && fwd_q == mul_tag_out.q) ?
-                  add_result : acc_q[{mul_tag_out.bank, mul_tag_out.q}];
+        add_a   = (fwd_valid && fwd_bank == bk(mul_tag_out.bank) && fwd_q == mul_tag_out.q) ?
+                  add_result : acc_q[{bk(mul_tag_out.bank), mul_tag_out.q}];
         add_b   = mul_tag_out.present ? mul_result : fga_pkg::FP_NEG_ZERO;
         add_sub = 1'b0;
       end
     end else begin
       // LaneTree
       add_tag_in.kind = KindAcc;
-      add_tag_in.bank = bank_i;
+      add_tag_in.bank = bank;
       add_tag_in.dst  = q_i;
-      add_a           = (fwd_valid && fwd_bank == bank_i && fwd_q == qa_i) ?
-                        add_result : acc_q[{bank_i, qa_i}];
-      add_b           = (fwd_valid && fwd_bank == bank_i && fwd_q == qb_i) ?
-                        add_result : acc_q[{bank_i, qb_i}];
+      add_a           = (fwd_valid && fwd_bank == bank && fwd_q == qa_i) ?
+                        add_result : acc_q[{bank, qa_i}];
+      add_b           = (fwd_valid && fwd_bank == bank && fwd_q == qb_i) ?
+                        add_result : acc_q[{bank, qb_i}];
       add_sub         = 1'b0;
     end
   end
@@ -193,7 +201,7 @@ module fga_qr_lane #(
   logic mul_scale;
   assign mul_scale = mul_out_valid && mul_tag_out.kind == KindScale;
   assign wr_valid_o  = add_out_valid && add_tag_out.kind == KindUpd;
-  assign wr_bank_o   = add_tag_out.bank;
+  assign wr_bank_o   = bk(add_tag_out.bank);
   assign wr_row_o    = add_tag_out.row;
   assign wr_data_o   = add_result;
   always_comb begin
@@ -205,10 +213,10 @@ module fga_qr_lane #(
   always_comb begin
     flags_d = flags_q;
     for (int b = 0; b < Banks; b++) begin
-      if (op_valid_i && op_i == fga_pkg::LaneInit && bank_i == BankBits'(b)) flags_d[b*5 +: 5] = '0;
-      if (mul_out_valid && mul_tag_out.present && mul_tag_out.bank == BankBits'(b))
+      if (op_valid_i && op_i == fga_pkg::LaneInit && bank == BankBits'(b)) flags_d[b*5 +: 5] = '0;
+      if (mul_out_valid && mul_tag_out.present && bk(mul_tag_out.bank) == BankBits'(b))
         flags_d[b*5 +: 5] = flags_d[b*5 +: 5] | mul_status;
-      if (add_out_valid && add_tag_out.bank == BankBits'(b))
+      if (add_out_valid && bk(add_tag_out.bank) == BankBits'(b))
         flags_d[b*5 +: 5] = flags_d[b*5 +: 5] | add_status;
     end
     // An operation enters at the multiply or the add and leaves at res, wr or a partial.
@@ -229,11 +237,11 @@ module fga_qr_lane #(
   // Wide datapath registers: not reset (the benches start them random).
   always_ff @(posedge clk_i) begin
     if (op_valid_i && op_i == fga_pkg::LaneInit) begin
-      for (int i = 0; i < fga_pkg::QR_K; i++) acc_q[{bank_i, KBits'(i)}] <= fga_pkg::FP_NEG_ZERO;
+      for (int i = 0; i < fga_pkg::QR_K; i++) acc_q[{bank, KBits'(i)}] <= fga_pkg::FP_NEG_ZERO;
     end
     if (add_out_valid && add_tag_out.kind == KindAcc)
-      acc_q[{add_tag_out.bank, add_tag_out.dst}] <= add_result;
-    if (mul_scale) t_q[mul_tag_out.bank] <= mul_result;
+      acc_q[{bk(add_tag_out.bank), add_tag_out.dst}] <= add_result;
+    if (mul_scale) t_q[bk(mul_tag_out.bank)] <= mul_result;
   end
 
 `ifndef YOSYS
@@ -241,7 +249,7 @@ module fga_qr_lane #(
   assert property (@(posedge clk_i) disable iff (!rst_ni) !(direct_add && from_mul));
   assert property (@(posedge clk_i) disable iff (!rst_ni)
                    !(op_valid_i && op_i == fga_pkg::LaneInit && add_out_valid &&
-                     add_tag_out.kind == KindAcc && add_tag_out.bank == bank_i));
+                     add_tag_out.kind == KindAcc && bk(add_tag_out.bank) == bank));
   assert property (@(posedge clk_i) disable iff (!rst_ni) inflight_q < 5'd24);
 `endif
 
