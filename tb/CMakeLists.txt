@@ -227,11 +227,13 @@ gtest_discover_tests(test_qr_stream DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "q
 # The RTL's default of an engine parameter (a literal in fga_qr_engine.sv, or the
 # fga_pkg constant it names).
 function(fga_qr_default name out)
-  file(STRINGS ${FGA_RTL_DIR}/qr/fga_qr_engine.sv line REGEX "parameter +int +unsigned +${name} +=")
+  # A parameter or a localparam (Pipes: the package's QR_PIPES).
+  file(STRINGS ${FGA_RTL_DIR}/qr/fga_qr_engine.sv line
+       REGEX "(parameter|localparam) +int +unsigned +${name} +=")
   string(REGEX REPLACE ".*${name} += *([A-Za-z0-9_:]+).*" "\\1" value "${line}")
   if(NOT value MATCHES "^[0-9]+$")
     string(REGEX REPLACE ".*::" "" const "${value}")
-    file(STRINGS ${FGA_RTL_DIR}/fga_pkg.sv line REGEX "${const} += *[0-9]+")
+    file(STRINGS ${FGA_RTL_DIR}/fga_pkg.sv line REGEX "localparam +int +unsigned +${const} += *[0-9]+")
     string(REGEX REPLACE ".*${const} += *([0-9]+).*" "\\1" value "${line}")
   endif()
   if(NOT value MATCHES "^[0-9]+$")
