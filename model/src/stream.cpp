@@ -270,8 +270,10 @@ std::vector<AxisWord> writeResultStream(const Fp32Solution& sol, bool debug) {
       for (float v : c.d) words.push_back(floatBits(v));
     }
   }
-  for (const auto& d : sol.delta)
-    for (float v : d) words.push_back(floatBits(v));
+  // Delta_{N-1} first: the order back substitution finds them, so the core streams each
+  // delta_j as it is written (docs/stream-format.md).
+  for (int j = n - 1; j >= 0; --j)
+    for (float v : sol.delta[j]) words.push_back(floatBits(v));
   words.push_back(floatBits(sol.residual_norm));
   words.push_back(resultStatusWord(sol));
   std::vector<AxisWord> out;
@@ -327,8 +329,8 @@ bool readResultStream(const std::vector<AxisWord>& in, int keyframes, bool debug
     }
   }
   r.delta.assign(keyframes, std::array<float, kN>{});
-  for (auto& d : r.delta)
-    for (float& v : d) v = bitsFloat(next(false));
+  for (int j = keyframes - 1; j >= 0 && ok; --j)
+    for (float& v : r.delta[j]) v = bitsFloat(next(false));
   r.residual_norm = bitsFloat(next(false));
   r.status = next(true);
   if (!ok || p != in.size()) return false;

@@ -15,6 +15,12 @@
 namespace fga {
 namespace {
 
+std::uint32_t floatBits(float x) {
+  std::uint32_t u = 0;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+
 LinearWindow window(int keyframes, std::uint64_t seed, double lambda = 0.0, int gpsEvery = 1) {
   RandomWindowOptions o;
   o.keyframes = keyframes;
@@ -91,6 +97,11 @@ TEST(StreamFormat, ResultStreamRoundTrip) {
   for (bool debug : {false, true}) {
     const std::vector<AxisWord> s = writeResultStream(sol, debug);
     EXPECT_EQ(s.size(), std::size_t(5 * 15 + 2 + (debug ? 5 * (120 + 15) + 4 * 225 : 0)));
+    // Delta_{N-1} first, each delta_j's words in order (docs/stream-format.md).
+    const std::size_t d0 = debug ? 5 * (120 + 15) + 4 * 225 : 0;
+    EXPECT_EQ(s[d0].data, floatBits(sol.delta[4][0]));
+    EXPECT_EQ(s[d0 + 1].data, floatBits(sol.delta[4][1]));
+    EXPECT_EQ(s[d0 + 4 * 15 + 14].data, floatBits(sol.delta[0][14]));
     ResultStream back;
     ASSERT_TRUE(readResultStream(s, 5, debug, &back));
     for (int j = 0; j < 5; ++j) EXPECT_EQ(back.delta[j], sol.delta[j]);

@@ -283,6 +283,20 @@ module fga_chain #(
   logic [DlAddrBits-1:0] ou_dl_addr;
   logic [31:0]           dl_rdata;
   logic [7:0]            ou_error;
+  // Back substitution's progress for the output: delta words written, and done.
+  logic [DlAddrBits-1:0] dl_count_q;
+  logic                  bs_fin_q;
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      dl_count_q <= '0;
+      bs_fin_q   <= 1'b0;
+    end else begin
+      if (bs_start) dl_count_q <= '0;
+      else if (dl_we) dl_count_q <= dl_count_q + DlAddrBits'(1);
+      if (bs_start) bs_fin_q <= 1'b0;
+      else if (bs_done) bs_fin_q <= 1'b1;
+    end
+  end
 
   fga_chain_output #(
     .KfBits    (KfNBits),
@@ -302,6 +316,8 @@ module fga_chain #(
     .nonfinite_res_i(co_nf_res),
     .zero_diag_i    (bs_zero_diag),
     .first_def_i    (co_first_def),
+    .dl_count_i     (dl_count_q),
+    .bs_fin_i       (bs_fin_q),
     .busy_o         (ou_busy),
     .done_o         (ou_done),
     .status_word_o  (status_word_o),
@@ -389,15 +405,19 @@ module fga_chain #(
           state_d  = ChOut;
         end
       end
+      // Without debug mode the result stream starts with back substitution and sends
+      // each delta_j once it is written; the debug part reads the Bayes-net memory's
+      // port A, which back substitution holds, so it starts after it.
       ChResid: begin
         if (!res_busy) begin
           bs_start = 1'b1;
+          ou_start = !ld_debug;
           state_d  = ChBsub;
         end
       end
       ChBsub: begin
         if (bs_done) begin
-          ou_start = 1'b1;
+          ou_start = ld_debug;
           state_d  = ChOut;
         end
       end
@@ -472,6 +492,8 @@ module fga_chain #(
       assert (!co_engine_error);
       assert (!(bs_busy && ou_busy && ou_bn_re));
       assert (!(bn_we && (bn_re || bs_tp_re != 2'b00)));
+      // Back substitution writes each delta word once: 15 N of them.
+      assert (!bs_done || 32'(dl_count_q) + 32'(dl_we) == 15 * ld_keyframes);
     end
   end
 `endif

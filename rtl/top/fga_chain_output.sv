@@ -1,9 +1,11 @@
 // fga_chain_output: the result stream of one problem (docs/stream-format.md, "Output
 // stream"): in debug mode R_j (upper triangle, row-major), T_j (not for the last
-// keyframe) and d_j per keyframe from the Bayes-net memory, then delta_0 .. delta_{N-1}
-// from the delta memory, the residual norm (one square root of the residual total) and
-// the status word, with TLAST. A rejected problem gives its status word alone. The
-// memories' read registers are the output stage's data.
+// keyframe) and d_j per keyframe from the Bayes-net memory, then delta_{N-1} .. delta_0
+// from the delta memory (the order back substitution finds them: each keyframe's 15 words
+// go once back substitution has written them, so without debug mode the stream runs beside
+// it), the residual norm (one square root of the residual total) and the status word, with
+// TLAST, once back substitution is done. A rejected problem gives its status word alone.
+// The memories' read registers are the output stage's data.
 module fga_chain_output #(
   parameter int unsigned KfBits     = 7,   // keyframe count 1..2^KfBits - 1
   parameter int unsigned BnAddrBits = 15,
@@ -22,6 +24,8 @@ module fga_chain_output #(
   input  logic                  nonfinite_res_i,
   input  logic                  zero_diag_i,
   input  logic [15:0]           first_def_i,
+  input  logic [DlAddrBits-1:0] dl_count_i,     // delta words back substitution has written
+  input  logic                  bs_fin_i,       // back substitution done (its flags final)
   output logic                  busy_o,
   output logic                  done_o,         // one-cycle pulse: the status word was taken
   output logic [31:0]           status_word_o,  // of the last problem
@@ -43,7 +47,7 @@ module fga_chain_output #(
   logic [KfBits-1:0]   kf_q, kf_d;        // keyframe j (debug part)
   logic [3:0]          r_q, r_d;
   logic [3:0]          c_q, c_d;
-  logic [DlAddrBits-1:0] dl_q, dl_d;      // next delta word
+  logic [DlAddrBits-1:0] dl_q, dl_d;      // keyframe j's first delta word (15 j)
   logic [31:0]         norm_q;
   logic [4:0]          sqrt_flags_q;
   logic                nf_q, nf_d;        // a delta word or the norm is NaN / Inf
@@ -91,7 +95,7 @@ module fga_chain_output #(
     endcase
   end
   assign bn_addr_o = BnAddrBits'(kf_q * fga_pkg::BN_STRIDE) + BnAddrBits'(bn_off);
-  assign dl_addr_o = dl_q;
+  assign dl_addr_o = dl_q + DlAddrBits'(c_q);
 
   always_comb begin
     state_d     = state_q;
@@ -120,7 +124,7 @@ module fga_chain_output #(
           kf_d       = '0;
           r_d        = 4'd0;
           c_d        = 4'd0;
-          dl_d       = '0;
+          dl_d       = dl_words - DlAddrBits'(15);  // delta_{N-1} first
           nf_d       = 1'b0;
           rejected_d = (error_i != 8'd0);
           if (error_i != 8'd0) begin
@@ -194,13 +198,19 @@ module fga_chain_output #(
         end
       end
       OuDelta: begin
-        if (advance) begin
+        // Keyframe j's words once back substitution has written delta_{N-1} .. delta_j
+        // (15 (N - j) words, in that order).
+        if (advance && dl_count_i >= dl_words - dl_q) begin
           dl_re_o     = 1'b1;
           out_valid_d = 1'b1;
           out_last_d  = 1'b0;
           out_sel_d   = 2'd2;
-          dl_d        = dl_q + DlAddrBits'(1);
-          if (dl_q + DlAddrBits'(1) == dl_words) state_d = OuNorm;
+          c_d         = c_q + 4'd1;
+          if (c_q == 4'd14) begin
+            c_d  = 4'd0;
+            dl_d = dl_q - DlAddrBits'(15);
+            if (dl_q == '0) state_d = OuNorm;
+          end
         end
       end
       OuNorm: begin
@@ -214,7 +224,7 @@ module fga_chain_output #(
         end
       end
       OuStatus: begin
-        if (advance) begin
+        if (advance && (rejected_q || bs_fin_i)) begin
           out_valid_d = 1'b1;
           out_last_d  = 1'b1;
           out_sel_d   = 2'd0;

@@ -137,7 +137,7 @@ std::size_t streamWords(const LinearWindow& window);
 // ---------------------------------------------------------------- output stream
 // Draft (docs/stream-format.md, "Output stream"): in debug mode R_j (upper
 // triangle, row-major), T_j (not for the last keyframe), d_j per keyframe; then
-// delta_0 .. delta_{N-1}, the residual norm and a status word with TLAST.
+// delta_{N-1} .. delta_0 (back substitution's order), the residual norm and a status word with TLAST.
 
 // Error code in status bits 7..0; stream errors are 16 + StreamError.
 enum class SolveError : std::uint8_t {
