@@ -493,8 +493,13 @@ module fga_qr_update #(
         // (Before its predecessor is done, an early job's columns hold that reflection's
         // rows too, which the pattern takes at the predecessor's completion.)
         assign present = rd_present_i[p*NCols + 32'(col)] || iss_pcols_q[p][col];
-        assign y       = present ? rd_data_i[(p*NCols + 32'(col))*32 +: 32] :
-                                   fga_pkg::FP_POS_ZERO;
+        // The column's word by an AND-OR over the columns lane l can hold (l and above).
+        always_comb begin
+          y = '0;
+          for (int c = l; c < NCols; c++)
+            if (32'(col) == c) y = y | rd_data_i[(p*NCols + c)*32 +: 32];
+          if (!present) y = fga_pkg::FP_POS_ZERO;
+        end
 
         fga_qr_lane #(.Banks(LBanks)) u_lane (
           .clk_i      (clk_i),
@@ -559,7 +564,8 @@ module fga_qr_update #(
     for (int c = 0; c < NCols; c++) begin
       for (int p = 0; p < Pipes; p++) begin
         for (int l = 0; l < Lanes; l++) begin
-          if (wr_lane_en[p][l] && lane_wr_valid[p][l] &&
+          // (A job's lane l holds a local column at or above l: its candidates by rank.)
+          if (l <= c && wr_lane_en[p][l] && lane_wr_valid[p][l] &&
               32'(wr_lane_col[p][l*LocBits +: LocBits]) == c) begin
             wr_en_o[c]            = 1'b1;
             wr_sel_o[c]           = p[0];
@@ -646,6 +652,12 @@ module fga_qr_update #(
     logic meet;
     assign meet = (wcols[0] & wcols[1]) != '0;
     assert property (@(posedge clk_i) disable iff (!rst_ni) !meet);
+  end
+  // A job's lane l holds a local column at or above l (the engine gives the columns by
+  // rank), which the lanes' operand selects and the write-back rely on.
+  for (genvar l = 1; l < Lanes; l++) begin : g_lane_rank
+    assert property (@(posedge clk_i) disable iff (!rst_ni)
+                     (take && job_lane_en_i[l]) |-> 32'(job_lane_col_i[l*LocBits +: LocBits]) >= l);
   end
   // Two lanes of one job never hold the same column.
   for (genvar a = 0; a < Lanes; a++) begin : g_distinct
